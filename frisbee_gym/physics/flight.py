@@ -1,0 +1,303 @@
+"""Simulate disc flights: ``simulate`` (one flight, trajectory) and ``simulate_batch`` (N flights, one call).
+
+Both run the same compiled integrator (:mod:`frisbee_gym.physics.kernels`): adaptive Dormand-Prince
+5(4) with cubic-Hermite dense output; the landing (centre of mass at z = 0) is located on the dense
+output, not taken as the last step. A single flight is the batch with N = 1.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Literal
+
+import numpy as np
+
+from . import kernels
+from .coefficients import N_PARAMS, PARAM_INDEX, AeroModel, get_model, tables_for
+from .disc import Air, Disc
+from .frames import Release, public_to_thesis, release_state, thesis_to_public
+from .result import BatchResult, FlightResult
+
+#: Default tolerances: the landing point agrees with a 1e-12-tolerance reference to well under 1 mm
+#: over the documented release ranges (tests/test_flight_numerics.py).
+RTOL = 1e-7
+ATOL = 1e-8
+H_MAX = 0.05
+MAX_STEPS = 200_000
+#: Above this many flights the batch runs on all cores (numba prange).
+PARALLEL_MIN = 8
+
+Formulation = Literal["quaternion", "euler"]
+
+
+def param_matrix(model: AeroModel | str = "potts-crowther", disc: Disc | None = None, air: Air | None = None,
+                 n: int = 1) -> np.ndarray:
+    """The (n, N_PARAMS) parameter rows the kernels read (columns :data:`PARAM_INDEX`)."""
+    model = get_model(model) if isinstance(model, str) else model
+    disc = disc or Disc()
+    air = air or Air()
+    row = np.zeros(N_PARAMS)
+    for k, v in model.coefficients().items():
+        row[PARAM_INDEX[k]] = v
+    row[PARAM_INDEX["mass"]] = disc.mass
+    row[PARAM_INDEX["Ia"]] = disc.Ia
+    row[PARAM_INDEX["Id"]] = disc.Id
+    row[PARAM_INDEX["area"]] = disc.area
+    row[PARAM_INDEX["diameter"]] = disc.diameter
+    row[PARAM_INDEX["rho"]] = air.density
+    row[PARAM_INDEX["g"]] = air.gravity
+    row[PARAM_INDEX["wind_x"]: PARAM_INDEX["wind_z"] + 1] = air.wind
+    start = PARAM_INDEX["x_D_1"]
+    row[start: start + len(model.extra)] = model.extra
+    return np.tile(row, (int(n), 1))
+
+
+def _as_model(model: AeroModel | str) -> AeroModel:
+    return get_model(model) if isinstance(model, str) else model
+
+
+def _check_params(P: np.ndarray, n: int) -> np.ndarray:
+    P = np.ascontiguousarray(np.atleast_2d(np.asarray(P, dtype=float)))
+    if P.ndim != 2 or P.shape[1] != N_PARAMS or P.shape[0] not in (1, n):
+        raise ValueError(f"params must have shape (1, {N_PARAMS}) or ({n}, {N_PARAMS}), got {P.shape}")
+    if not np.all(np.isfinite(P)):
+        bad = np.argwhere(~np.isfinite(P))[0]
+        raise ValueError(f"params row {bad[0]} column {bad[1]} is not finite")
+    for name in ("mass", "Ia", "Id", "area", "diameter", "g"):
+        if np.any(P[:, PARAM_INDEX[name]] <= 0):
+            raise ValueError(f"params column {name} must be positive")
+    if np.any(P[:, PARAM_INDEX["rho"]] < 0):
+        raise ValueError("params column rho must be >= 0")
+    if np.any(P[:, PARAM_INDEX["CLa"]] == 0):
+        raise ValueError("params column CLa must be non-zero")
+    return P
+
+
+def _check_initial(Y0: np.ndarray, ground: bool) -> np.ndarray:
+    Y0 = np.ascontiguousarray(np.atleast_2d(np.asarray(Y0, dtype=float)))
+    if Y0.ndim != 2 or Y0.shape[1] != 13:
+        raise ValueError(f"initial states must have shape (N, 13), got {Y0.shape}")
+    if not np.all(np.isfinite(Y0)):
+        i = int(np.argwhere(~np.all(np.isfinite(Y0), axis=1))[0, 0])
+        raise ValueError(f"initial state {i} contains NaN or inf")
+    qn = np.linalg.norm(Y0[:, 6:10], axis=1)
+    if np.any(qn < 1e-9):
+        raise ValueError("initial quaternion has zero norm")
+    Y0 = Y0.copy()
+    Y0[:, 6:10] /= qn[:, None]
+    if ground and np.any(Y0[:, 2] < 0):
+        i = int(np.argmax(Y0[:, 2] < 0))
+        raise ValueError(f"initial state {i} starts below the ground (z = {Y0[i, 2]:.3g} m); use ground=False")
+    return Y0
+
+
+def _to_internal(Y0: np.ndarray, formulation: str) -> np.ndarray:
+    if formulation == "quaternion":
+        return Y0
+    if formulation != "euler":
+        raise ValueError(f"formulation must be 'quaternion' or 'euler', got {formulation!r}")
+    th = public_to_thesis(Y0)
+    if np.any(np.abs(np.cos(th[:, 7])) < 1e-6):
+        raise ValueError("the Euler-angle formulation is singular at pitch +-90 deg; use 'quaternion'")
+    out = np.zeros((Y0.shape[0], 13))
+    out[:, :12] = th
+    return out
+
+
+def _from_internal(states: np.ndarray, formulation: str) -> np.ndarray:
+    if formulation == "quaternion":
+        return states
+    out = np.full(states.shape, np.nan)
+    ok = np.all(np.isfinite(states[..., :12]), axis=-1)
+    out[ok] = thesis_to_public(states[ok][..., :12])
+    return out
+
+
+def _check_t_eval(t_eval: np.ndarray | Sequence[float] | None, n: int) -> tuple[np.ndarray, np.ndarray | None]:
+    """Sorted (n or 1, M) sample times (NaN last) and the permutation that undoes the sort."""
+    if t_eval is None:
+        return np.zeros((1, 0)), None
+    te = np.asarray(t_eval, dtype=float)
+    if te.ndim == 1:
+        te = te[None, :]
+    if te.ndim != 2 or te.shape[0] not in (1, n):
+        raise ValueError(f"t_eval must have shape (M,) or ({n}, M), got {np.shape(t_eval)}")
+    if np.any(np.isinf(te)) or np.any(te[np.isfinite(te)] < 0):
+        raise ValueError("t_eval must hold finite times >= 0 (NaN marks a missing sample)")
+    order = np.argsort(te, axis=1, kind="stable")  # NaN sort last
+    te_sorted = np.ascontiguousarray(np.take_along_axis(te, order, axis=1))
+    return te_sorted, order
+
+
+def simulate_batch(
+    initial: np.ndarray,
+    *,
+    model: AeroModel | str = "potts-crowther",
+    disc: Disc | None = None,
+    air: Air | None = None,
+    wind: np.ndarray | Sequence[float] | None = None,
+    params: np.ndarray | None = None,
+    t_end: float = 30.0,
+    ground: bool = True,
+    t_eval: np.ndarray | Sequence[float] | None = None,
+    rtol: float = RTOL,
+    atol: float = ATOL,
+    h_max: float = H_MAX,
+    formulation: Formulation = "quaternion",
+    parallel: bool | None = None,
+) -> BatchResult:
+    """Fly N discs from public-frame initial states ``initial`` (N, 13) in one compiled call.
+
+    Args:
+        initial: (N, 13) states ``[x y z vx vy vz qw qx qy qz wx wy wz]`` (see :mod:`.frames`);
+            :func:`~frisbee_gym.physics.frames.release_states` makes them from release conditions.
+        model: preset name or :class:`AeroModel`. Its ``kind`` (linear or table) applies to all flights.
+        disc, air: physical values (defaults: the thesis's Ultrastar, still air).
+        wind: (3,) or (N, 3) wind, m/s, public frame; overrides ``air.wind``.
+        params: (1 or N, N_PARAMS) full parameter rows (see :func:`param_matrix`); overrides model
+            coefficients, disc, air and wind. The model's kind still selects linear or table.
+        t_end: s, stop time if the disc has not landed (extended to cover ``t_eval``).
+        ground: stop when the centre of mass reaches z = 0.
+        t_eval: (M,) or (N, M) times, s, at which to return states (NaN entries are skipped).
+        rtol, atol, h_max: integrator tolerances and largest step, s.
+        formulation: ``"quaternion"`` (singularity-free, default) or ``"euler"`` (the thesis's form).
+        parallel: force the multi-core kernel on or off (default: on for N >= 8).
+    """
+    model = _as_model(model)
+    Y0 = _check_initial(initial, ground)
+    n = Y0.shape[0]
+    if params is None:
+        P = param_matrix(model, disc, air)
+        if wind is not None:
+            w = np.asarray(wind, dtype=float)
+            if w.shape not in ((3,), (n, 3)) or not np.all(np.isfinite(w)):
+                raise ValueError(f"wind must be 3 finite numbers or an ({n}, 3) array, got shape {w.shape}")
+            if w.ndim == 2 and n > 1:
+                P = np.repeat(P, n, axis=0)
+            P[:, PARAM_INDEX["wind_x"]: PARAM_INDEX["wind_z"] + 1] = w
+    else:
+        P = params
+    P = _check_params(P, n)
+    te, order = _check_t_eval(t_eval, n)
+    t_end = float(t_end)
+    if not np.isfinite(t_end) or t_end <= 0:
+        raise ValueError(f"t_end must be a positive number of seconds, got {t_end}")
+    if te.size and np.any(np.isfinite(te)):
+        t_end = max(t_end, float(np.nanmax(te)))
+    for name, v in (("rtol", rtol), ("atol", atol), ("h_max", h_max)):
+        if not (np.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be positive, got {v}")
+    Yi = _to_internal(Y0, formulation)
+    form = kernels.FORM_QUAT if formulation == "quaternion" else kernels.FORM_EULER
+    M = te.shape[1]
+    out_states = np.empty((n if M else 1, M, 13))
+    out_final = np.empty((n, 13))
+    out_summary = np.empty((n, 6))
+    tabs = tables_for(model).as_tuple()
+    use_parallel = (n >= PARALLEL_MIN) if parallel is None else bool(parallel)
+    kern = kernels.fly_batch_parallel if use_parallel else kernels.fly_batch_serial
+    kern(Yi, P, model.kind_code, *tabs, form, t_end, bool(ground), float(rtol), float(atol), float(h_max),
+         MAX_STEPS, te, out_states, out_final, out_summary)
+    states = None
+    if M:
+        states = _from_internal(out_states, formulation)
+        if order is not None:
+            inv = np.argsort(order, axis=1)
+            if inv.shape[0] == 1 and n > 1:
+                inv = np.repeat(inv, n, axis=0)
+            states = np.take_along_axis(states, inv[:, :, None], axis=1)
+    final = _from_internal(out_final, formulation)
+    return BatchResult(
+        landed=out_summary[:, 0] > 0.5,
+        flight_time_s=out_summary[:, 1].copy(),
+        peak_height_m=out_summary[:, 2].copy(),
+        final_state=final,
+        states=states,
+        n_rhs=out_summary[:, 3].astype(np.int64),
+        n_steps=out_summary[:, 4].astype(np.int64),
+        failed=out_summary[:, 5] > 0.5,
+    )
+
+
+def simulate(
+    initial: Release | np.ndarray | Sequence[float],
+    *,
+    model: AeroModel | str = "potts-crowther",
+    disc: Disc | None = None,
+    air: Air | None = None,
+    params: np.ndarray | None = None,
+    t_end: float = 30.0,
+    ground: bool = True,
+    dt_out: float = 0.01,
+    t_eval: np.ndarray | Sequence[float] | None = None,
+    rtol: float = RTOL,
+    atol: float = ATOL,
+    h_max: float = H_MAX,
+    loads: bool = False,
+    formulation: Formulation = "quaternion",
+) -> FlightResult:
+    """Fly one disc and return its trajectory (like ``scipy.integrate.solve_ivp``: function in, result out).
+
+    Args:
+        initial: a :class:`Release` or a public 13-state (see :mod:`.frames`).
+        model, disc, air, params, t_end, ground, rtol, atol, h_max, formulation: as :func:`simulate_batch`.
+        dt_out: spacing of the returned samples, s (ignored when ``t_eval`` is given). The landing is
+            always the last sample.
+        t_eval: explicit ascending sample times, s.
+        loads: also return the aerodynamic forces and moments along the trajectory.
+    """
+    model = _as_model(model)
+    y0 = release_state(initial) if isinstance(initial, Release) else np.asarray(initial, dtype=float)
+    if t_eval is None:
+        if not (np.isfinite(dt_out) and dt_out > 0):
+            raise ValueError(f"dt_out must be positive, got {dt_out}")
+        grid = np.arange(0.0, float(t_end) + 0.5 * dt_out, dt_out)
+        grid = grid[grid <= t_end]
+    else:
+        grid = np.asarray(t_eval, dtype=float)
+        if grid.ndim != 1 or np.any(~np.isfinite(grid)) or np.any(np.diff(grid) <= 0):
+            raise ValueError("t_eval must be a 1-D ascending array of finite times")
+    res = simulate_batch(y0[None, :], model=model, disc=disc, air=air, params=params, t_end=t_end,
+                         ground=ground, t_eval=grid, rtol=rtol, atol=atol, h_max=h_max,
+                         formulation=formulation, parallel=False)
+    landed = bool(res.landed[0])
+    t_final = float(res.flight_time_s[0])
+    keep = grid < t_final - 1e-12 if (landed or t_eval is None) else np.ones(grid.shape, bool)
+    t = grid[keep]
+    states = res.states[0][keep]
+    if landed or t_eval is None:
+        t = np.append(t, t_final)
+        states = np.vstack([states, res.final_state[0][None, :]])
+    thesis = public_to_thesis(states, gamma_unwrap=True)
+    P = param_matrix(model, disc, air) if params is None else np.atleast_2d(params)
+    ld = aero_loads(states, params=P, model=model)
+    return FlightResult(
+        t=t, state=states, euler=np.stack([thesis[:, 6], thesis[:, 7], thesis[:, 11]], -1),
+        alpha=ld["alpha"], landed=landed, t_land=t_final if landed else float("nan"),
+        peak_height_m=float(max(res.peak_height_m[0], states[:, 2].max())),
+        n_rhs=int(res.n_rhs[0]), n_steps=int(res.n_steps[0]), model=model.name, formulation=formulation,
+        loads=ld if loads else None,
+        message="landed" if landed else ("integration failed" if res.failed[0] else "reached t_end"),
+        thesis_state=thesis,
+    )
+
+
+def aero_loads(states: np.ndarray, params: np.ndarray | None = None,
+               model: AeroModel | str = "potts-crowther", disc: Disc | None = None,
+               air: Air | None = None) -> dict[str, np.ndarray]:
+    """Aerodynamic forces and moments along public states (n, 13) (Hummel 2003 App. A/B).
+
+    Returns arrays: ``alpha`` (rad), ``spin_parameter`` (AdvR), ``lift``, ``drag`` (N), ``roll_moment``,
+    ``pitch_moment``, ``spin_moment`` (N m), ``dynamic_pressure`` (Pa), ``force_world`` (n, 3) and
+    ``moment_world`` (n, 3) (aerodynamic only, gravity excluded).
+    """
+    model = _as_model(model)
+    states = np.ascontiguousarray(np.atleast_2d(np.asarray(states, dtype=float)))
+    P = param_matrix(model, disc, air) if params is None else _check_params(params, states.shape[0])
+    out = np.empty((states.shape[0], 14))
+    kernels.loads_quat(states, P, model.kind_code, *tables_for(model).as_tuple(), out)
+    return {
+        "alpha": out[:, 0], "spin_parameter": out[:, 1], "lift": out[:, 2], "drag": out[:, 3],
+        "roll_moment": out[:, 4], "pitch_moment": out[:, 5], "spin_moment": out[:, 6],
+        "dynamic_pressure": out[:, 7], "force_world": out[:, 8:11], "moment_world": out[:, 11:14],
+    }

@@ -1,0 +1,251 @@
+"""Frames and sign conventions: the only place where the thesis's frame meets the public frame.
+
+Public frame (everything frisbee-gym exposes): x downrange, y left, z up, origin on the ground below
+the release point. SI units, angles in radians inside states.
+
+Thesis frame (Hummel 2003, App. A/B): x forward, y right, z down, ground at z = 0. A thesis vector
+maps to the public frame by ``P = diag(1, -1, -1)``, a proper rotation (180 deg about x), so cross
+products and pseudovectors (angular velocity, moments) transform the same way as positions.
+
+Disc attitude. The thesis uses roll phi about x, then pitch theta about the new y, then spin gamma
+about the symmetry axis c3 (pointing down when level): ``R_thesis = Rx(phi) Ry(theta) Rz(gamma)``.
+The public state holds a unit quaternion body->world whose body z axis is the disc normal pointing
+*up* (= -c3), body x = thesis d1 and body y = -thesis d2, so ``R_public = P R_thesis P =
+Rx(phi) Ry(-theta) Rz(-gamma)``. The numbers keep the thesis's meaning:
+
+* roll phi > 0: right edge down;
+* pitch theta > 0: leading edge up;
+* spin gammadot > 0: clockwise seen from above (right-hand backhand), i.e. ``omega . normal_up < 0``;
+* angle of attack alpha > 0: the air comes from below the disc plane.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+_P = np.array([1.0, -1.0, -1.0])
+
+
+# ---------------------------------------------------------------------------------------------
+# rotations and quaternions (w, x, y, z), body -> world
+
+
+def rot_x(a: np.ndarray | float) -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    c, s = np.cos(a), np.sin(a)
+    o, z = np.ones_like(a), np.zeros_like(a)
+    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1), np.stack([z, s, c], -1)], -2)
+
+
+def rot_y(a: np.ndarray | float) -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    c, s = np.cos(a), np.sin(a)
+    o, z = np.ones_like(a), np.zeros_like(a)
+    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], -2)
+
+
+def rot_z(a: np.ndarray | float) -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    c, s = np.cos(a), np.sin(a)
+    o, z = np.ones_like(a), np.zeros_like(a)
+    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2)
+
+
+def quat_to_matrix(q: np.ndarray) -> np.ndarray:
+    """Rotation matrices (..., 3, 3) from unit quaternions (..., 4) [w, x, y, z]."""
+    q = np.asarray(q, dtype=float)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)
+
+
+def matrix_to_quat(R: np.ndarray) -> np.ndarray:
+    """Unit quaternions (..., 4) with w >= 0 from rotation matrices (..., 3, 3) (Shepperd's method)."""
+    R = np.asarray(R, dtype=float)
+    shape = R.shape[:-2]
+    m = R.reshape(-1, 3, 3)
+    m00, m11, m22 = m[:, 0, 0], m[:, 1, 1], m[:, 2, 2]
+    tr = m00 + m11 + m22
+    k = np.argmax(np.stack([tr, m00, m11, m22], -1), axis=-1)
+    s = 2.0 * np.sqrt(np.maximum(np.choose(k, [1 + tr, 1 + m00 - m11 - m22, 1 + m11 - m00 - m22,
+                                                1 + m22 - m00 - m11]), 1e-300))
+    a21, a12 = m[:, 2, 1], m[:, 1, 2]
+    a02, a20 = m[:, 0, 2], m[:, 2, 0]
+    a10, a01 = m[:, 1, 0], m[:, 0, 1]
+    cands = np.stack([
+        np.stack([0.25 * s, (a21 - a12) / s, (a02 - a20) / s, (a10 - a01) / s], -1),
+        np.stack([(a21 - a12) / s, 0.25 * s, (a01 + a10) / s, (a02 + a20) / s], -1),
+        np.stack([(a02 - a20) / s, (a01 + a10) / s, 0.25 * s, (a12 + a21) / s], -1),
+        np.stack([(a10 - a01) / s, (a02 + a20) / s, (a12 + a21) / s, 0.25 * s], -1),
+    ], 1)
+    q = cands[np.arange(len(k)), k]
+    q *= np.where(q[:, :1] < 0, -1.0, 1.0)
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    return q.reshape(shape + (4,))
+
+
+# ---------------------------------------------------------------------------------------------
+# the thesis frame <-> the public frame
+
+
+def thesis_to_public(s12: np.ndarray) -> np.ndarray:
+    """Thesis state(s) ``[x y z vx vy vz phi theta phid thetad gammad gamma]`` (..., 12) to public (..., 13)."""
+    s = np.asarray(s12, dtype=float)
+    if s.shape[-1] != 12:
+        raise ValueError(f"a thesis state has 12 numbers, got shape {s.shape}")
+    if not np.all(np.isfinite(s)):
+        raise ValueError("thesis state contains NaN or inf")
+    phi, th, phid, thd, gd, gam = (s[..., k] for k in (6, 7, 8, 9, 10, 11))
+    out = np.empty(s.shape[:-1] + (13,))
+    out[..., 0:3] = s[..., 0:3] * _P
+    out[..., 3:6] = s[..., 3:6] * _P
+    R_pub = rot_x(phi) @ rot_y(-th) @ rot_z(-gam)
+    out[..., 6:10] = matrix_to_quat(R_pub)
+    # omega in C components [phid ct, thd, phid st + gd]; world (thesis) = R_C @ omega_C
+    R_c = rot_x(phi) @ rot_y(th)
+    w_c = np.stack([phid * np.cos(th), thd, phid * np.sin(th) + gd], -1)
+    w_thesis = np.einsum("...ij,...j->...i", R_c, w_c)
+    out[..., 10:13] = w_thesis * _P
+    return out
+
+
+def public_to_thesis(y13: np.ndarray, gamma_unwrap: bool = False) -> np.ndarray:
+    """Public state(s) (..., 13) to thesis states (..., 12). gamma is wrapped to (-pi, pi] unless
+    ``gamma_unwrap`` (then unwrapped along axis 0, for trajectories). Singular at theta = +-90 deg,
+    where the thesis's angles are undefined (phid is then reported as 0)."""
+    y = np.asarray(y13, dtype=float)
+    if y.shape[-1] != 13:
+        raise ValueError(f"a public state has 13 numbers, got shape {y.shape}")
+    out = np.empty(y.shape[:-1] + (12,))
+    out[..., 0:3] = y[..., 0:3] * _P
+    out[..., 3:6] = y[..., 3:6] * _P
+    R_t = _P[:, None] * quat_to_matrix(y[..., 6:10]) * _P  # P R_pub P
+    c3 = R_t[..., :, 2]
+    th = np.arcsin(np.clip(c3[..., 0], -1.0, 1.0))
+    phi = np.arctan2(-c3[..., 1], c3[..., 2])
+    R_c = rot_x(phi) @ rot_y(th)
+    Rz = np.swapaxes(R_c, -1, -2) @ R_t
+    gam = np.arctan2(Rz[..., 1, 0], Rz[..., 0, 0])
+    if gamma_unwrap and gam.ndim >= 1:
+        gam = np.unwrap(gam, axis=0)
+    w_t = y[..., 10:13] * _P
+    w_c = np.einsum("...ji,...j->...i", R_c, w_t)
+    ct = np.cos(th)
+    safe = np.abs(ct) > 1e-12
+    phid = np.where(safe, w_c[..., 0] / np.where(safe, ct, 1.0), 0.0)
+    out[..., 6] = phi
+    out[..., 7] = th
+    out[..., 8] = phid
+    out[..., 9] = w_c[..., 1]
+    out[..., 10] = w_c[..., 2] - phid * np.sin(th)
+    out[..., 11] = gam
+    return out
+
+
+def pose_to_state(position: np.ndarray, velocity: np.ndarray, R: np.ndarray, omega_world: np.ndarray) -> np.ndarray:
+    """Public 13-state from a pose: R's columns are the disc body axes in world (column 3 = normal up)."""
+    R = np.asarray(R, dtype=float)
+    if R.shape != (3, 3) or not np.allclose(R.T @ R, np.eye(3), atol=1e-8) or np.linalg.det(R) < 0:
+        raise ValueError("R must be a 3x3 proper rotation matrix")
+    out = np.empty(13)
+    out[0:3] = position
+    out[3:6] = velocity
+    out[6:10] = matrix_to_quat(R)
+    out[10:13] = omega_world
+    if not np.all(np.isfinite(out)):
+        raise ValueError("pose contains NaN or inf")
+    return out
+
+
+def normal_up(y13: np.ndarray) -> np.ndarray:
+    """The disc normal (top face, up when level) in world axes, from public states (..., 13)."""
+    return quat_to_matrix(np.asarray(y13)[..., 6:10])[..., :, 2]
+
+
+# ---------------------------------------------------------------------------------------------
+# release conditions
+
+
+@dataclass(frozen=True)
+class Release:
+    """A throw's release, following the thesis's first x0 set (App. A).
+
+    Attributes:
+        speed: m/s, >= 0.
+        spin: rad/s about the disc axis, positive clockwise seen from above (right-hand backhand).
+        pitch: deg, positive leading edge up (thesis theta).
+        roll: deg, positive right edge down (thesis phi).
+        aoa: deg, angle of attack; the velocity points (pitch - aoa) above the horizontal.
+        height: m, release height of the centre of mass above the ground.
+        direction: deg, azimuth of the throw, positive turns it to the left (towards +y).
+    """
+
+    speed: float
+    spin: float
+    pitch: float
+    roll: float
+    aoa: float
+    height: float = 1.0
+    direction: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("speed", "spin", "pitch", "roll", "aoa", "height", "direction"):
+            v = float(getattr(self, name))
+            if not math.isfinite(v):
+                raise ValueError(f"release {name} must be finite, got {v!r}")
+            object.__setattr__(self, name, v)
+        if self.speed < 0:
+            raise ValueError(f"release speed must be >= 0 m/s, got {self.speed}")
+        if self.height < 0:
+            raise ValueError(f"release height must be >= 0 m, got {self.height}")
+        if abs(self.pitch) > 90 or abs(self.roll) > 180:
+            raise ValueError("release pitch must lie in [-90, 90] deg and roll in [-180, 180] deg")
+
+    def state(self) -> np.ndarray:
+        return release_state(self)
+
+
+def release_states(speed, spin, pitch, roll, aoa, height=1.0, direction=0.0) -> np.ndarray:
+    """Public initial states (N, 13) for arrays of release conditions (broadcast; angles in degrees)."""
+    arrs = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, dtype=float))
+                                 for a in (speed, spin, pitch, roll, aoa, height, direction)))
+    v, w, pit, rol, aoa_, h, dirn = arrs
+    names = ("speed", "spin", "pitch", "roll", "aoa", "height", "direction")
+    for name, a in zip(names, arrs, strict=True):
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"release {name} contains NaN or inf")
+    if np.any(v < 0):
+        raise ValueError("release speed must be >= 0 m/s")
+    if np.any(h < 0):
+        raise ValueError("release height must be >= 0 m")
+    th = np.radians(pit)
+    gam_flight = th - np.radians(aoa_)  # flight-path angle above the horizontal
+    s = np.zeros(v.shape + (12,))
+    s[..., 2] = -h
+    s[..., 3] = v * np.cos(gam_flight)
+    s[..., 5] = -v * np.sin(gam_flight)
+    s[..., 6] = np.radians(rol)
+    s[..., 7] = th
+    s[..., 10] = w
+    y = thesis_to_public(s)
+    psi = np.radians(dirn)
+    if np.any(psi != 0):
+        Rz = rot_z(psi)
+        y[..., 0:3] = np.einsum("...ij,...j->...i", Rz, y[..., 0:3])
+        y[..., 3:6] = np.einsum("...ij,...j->...i", Rz, y[..., 3:6])
+        y[..., 10:13] = np.einsum("...ij,...j->...i", Rz, y[..., 10:13])
+        y[..., 6:10] = matrix_to_quat(Rz @ quat_to_matrix(y[..., 6:10]))
+    return y
+
+
+def release_state(release: Release) -> np.ndarray:
+    """Public initial state (13,) of one release."""
+    r = release
+    return release_states(r.speed, r.spin, r.pitch, r.roll, r.aoa, r.height, r.direction)[0]

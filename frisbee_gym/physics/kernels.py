@@ -1,0 +1,574 @@
+"""Compiled (numba) equations of motion and the batched adaptive integrator.
+
+Nothing here allocates per right-hand-side call; vectors are kept as scalar triples.
+
+Two formulations of the same physics share :func:`aero` (the thesis's force and moment model, written
+once, covariant, so it is evaluated in whichever frame the state is kept in):
+
+* ``FORM_QUAT`` (default): public frame (x downrange, y left, z up); state
+  ``[x y z vx vy vz qw qx qy qz wx wy wz]``, unit quaternion body->world (body z = disc normal, up) and
+  world angular velocity. Singularity-free: no angle is divided by a cosine.
+* ``FORM_EULER``: the thesis's 12-state Euler-angle form, literally App. B ``discfltEOM.m``, in the
+  thesis frame (x forward, y right, z down), state ``[x y z vx vy vz phi theta phid thetad gammad gamma]``.
+  It divides by cos(theta) and is singular at theta = +-90 deg; it exists as the independent check.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .coefficients import EXTRA_START, EXTRA_V_REF, KIND_LINEAR, KIND_TABLE
+
+FORM_QUAT = 0
+FORM_EULER = 1
+
+# Parameter columns (see coefficients.PARAM_NAMES)
+_CLO, _CLA, _CDO, _CDA, _CMO, _CMA, _CRR, _CMQ, _CRP, _CNR = range(10)
+_M, _IA, _ID, _AREA, _DIAM, _RHO, _G, _WX, _WY, _WZ = range(10, 20)
+_X0 = EXTRA_START
+
+#: Beyond this |alpha| the coefficients are held and the direction-dependent terms tapered to zero at
+#: 90 deg (post-stall regularisation, docs/physics.md). The thesis puts stall at about 45 deg (Sec. 2.2.4).
+ALPHA_STALL = math.pi / 4.0
+_TINY = 1e-12
+
+# Dormand-Prince 5(4) tableau
+_C2, _C3, _C4, _C5 = 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0
+_A21 = 1.0 / 5.0
+_A31, _A32 = 3.0 / 40.0, 9.0 / 40.0
+_A41, _A42, _A43 = 44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0
+_A51, _A52, _A53, _A54 = 19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0
+_A61, _A62, _A63, _A64, _A65 = 9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0
+_B1, _B3, _B4, _B5, _B6 = 35.0 / 384.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0
+_E1 = 71.0 / 57600.0
+_E3 = -71.0 / 16695.0
+_E4 = 71.0 / 1920.0
+_E5 = -17253.0 / 339200.0
+_E6 = 22.0 / 525.0
+_E7 = -1.0 / 40.0
+
+
+@njit(cache=True, inline="always")
+def _spline1(k, x, t1x, t1c, n1, hold):
+    """Not-a-knot cubic spline of 1-D table k at x; outside the table it holds the end values
+    (``hold``) or extrapolates with the end pieces like MATLAB's ``interp1(..., 'spline')``."""
+    n = n1[k]
+    if hold:
+        x = min(max(x, t1x[k, 0]), t1x[k, n - 1])
+    i = 0
+    while i < n - 2 and x >= t1x[k, i + 1]:
+        i += 1
+    dx = x - t1x[k, i]
+    return ((t1c[k, i, 0] * dx + t1c[k, i, 1]) * dx + t1c[k, i, 2]) * dx + t1c[k, i, 3]
+
+
+@njit(cache=True, inline="always")
+def _spline2(x, y, t2x, t2y, t2c):
+    """Tensor-product not-a-knot spline of the CRr table, with x and y clamped to the grid."""
+    nx = t2x.shape[0]
+    ny = t2y.shape[0]
+    x = min(max(x, t2x[0]), t2x[nx - 1])
+    y = min(max(y, t2y[0]), t2y[ny - 1])
+    i = 0
+    while i < nx - 2 and x >= t2x[i + 1]:
+        i += 1
+    j = 0
+    while j < ny - 2 and y >= t2y[j + 1]:
+        j += 1
+    dx = x - t2x[i]
+    dy = y - t2y[j]
+    s = 0.0
+    for p in range(4):
+        row = ((t2c[i, j, p, 0] * dy + t2c[i, j, p, 1]) * dy + t2c[i, j, p, 2]) * dy + t2c[i, j, p, 3]
+        s = s * dx + row
+    return s
+
+
+@njit(cache=True, inline="always")
+def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag):
+    """Aerodynamic force and moment on the disc (Hummel 2003, App. B ``discfltEOM.m``).
+
+    Inputs are in one right-handed frame (any: the expressions are covariant): the velocity relative to
+    the air ``v``, the thesis's symmetry axis ``c3`` (the disc normal pointing *down* through the
+    underside), and the angular velocity ``w``. Returns ``(Fx, Fy, Fz, Mx, My, Mz)`` in that frame,
+    without gravity. If ``diag`` has room it receives
+    ``[alpha, S, lift, drag, roll moment, pitch moment, spin moment, q]``.
+    """
+    vmag = math.sqrt(vx * vx + vy * vy + vz * vz)
+    wspin = wx * c3x + wy * c3y + wz * c3z  # omegaspin = w . c3 (> 0 clockwise seen from above)
+    Mspin = p[_CNR] * wspin  # spin-down moment, code form CNr*omegaspin (App. B), along c3
+    if vmag < 1e-9:
+        if diag.shape[0] >= 8:
+            diag[0] = 0.0
+            diag[1] = 0.0
+            for k in range(2, 6):
+                diag[k] = 0.0
+            diag[6] = Mspin
+            diag[7] = 0.0
+        return 0.0, 0.0, 0.0, Mspin * c3x, Mspin * c3y, Mspin * c3z
+    area = p[_AREA]
+    d = p[_DIAM]
+    # velocity split into the c3 part and the in-plane part vp (App. B)
+    vc3 = vx * c3x + vy * c3y + vz * c3z
+    vpx = vx - vc3 * c3x
+    vpy = vy - vc3 * c3y
+    vpz = vz - vc3 * c3z
+    vpmag = math.sqrt(vpx * vpx + vpy * vpy + vpz * vpz)
+    alpha = math.atan2(vc3, vpmag)  # = atan(vc3/|vp|), finite when vp = 0
+    if vpmag > _TINY * vmag:
+        ux = vpx / vpmag
+        uy = vpy / vpmag
+        uz = vpz / vpmag
+    else:  # flow along the axis: any in-plane direction (every term using it is tapered to zero)
+        ax, ay, az = (1.0, 0.0, 0.0) if abs(c3x) < 0.9 else (0.0, 1.0, 0.0)
+        ux = ay * c3z - az * c3y
+        uy = az * c3x - ax * c3z
+        uz = ax * c3y - ay * c3x
+        un = math.sqrt(ux * ux + uy * uy + uz * uz)
+        ux /= un
+        uy /= un
+        uz /= un
+    # ulat = c3 x uvp (thesis: "points right" for a level disc flying forward)
+    lx = c3y * uz - c3z * uy
+    ly = c3z * ux - c3x * uz
+    lz = c3x * uy - c3y * ux
+    evx = vx / vmag
+    evy = vy / vmag
+    evz = vz / vmag
+    # ulift = -(uvel x ulat)
+    Lx = -(evy * lz - evz * ly)
+    Ly = -(evz * lx - evx * lz)
+    Lz = -(evx * ly - evy * lx)
+    w_roll = wx * ux + wy * uy + wz * uz  # omegavp
+    w_lat = wx * lx + wy * ly + wz * lz  # omegalat
+    qdyn = 0.5 * p[_RHO] * vmag * vmag
+    S = d * wspin / (2.0 * vmag)  # AdvR, spin parameter (App. A)
+
+    # post-stall regularisation (docs/physics.md): identity for |alpha| <= 45 deg
+    aabs = abs(alpha)
+    taper = 1.0
+    a_eval = alpha
+    if aabs > ALPHA_STALL:
+        taper = math.cos(2.0 * (aabs - ALPHA_STALL))
+        a_eval = ALPHA_STALL if alpha > 0 else -ALPHA_STALL
+
+    if kind != KIND_LINEAR:
+        hold = kind == KIND_TABLE
+        CL = _spline1(0, a_eval, t1x, t1c, n1, hold)
+        CD = _spline1(1, a_eval, t1x, t1c, n1, hold)
+        CM = _spline1(2, a_eval, t1x, t1c, n1, hold)
+        # CRr(alpha, AdvR), interp2 spline; mirror symmetry for negative spin
+        if S >= 0.0:
+            Croll = _spline2(a_eval, S, t2x, t2y, t2c)
+        else:
+            Croll = -_spline2(a_eval, -S, t2x, t2y, t2c)
+    else:
+        CL = p[_CLO] + p[_CLA] * a_eval  # eq. 3.1
+        alpha0 = -p[_CLO] / p[_CLA]  # zero-lift angle
+        CD = p[_CDO] + p[_CDA] * (a_eval - alpha0) * (a_eval - alpha0)  # eq. 3.2 (code form)
+        CM = p[_CMO] + p[_CMA] * a_eval  # eq. 3.4 without the damping term
+        Croll = math.sqrt(d / p[_G]) * p[_CRR] * wspin  # roll coefficient, code form (App. B)
+
+    # extra force coefficients (effects the thesis lacks; zero in the presets)
+    if vmag > 0.0:
+        vinv = EXTRA_V_REF / vmag
+    else:
+        vinv = 0.0
+    dC0 = 0.0
+    dC1 = 0.0
+    dC2 = 0.0
+    for ax_i in range(3):
+        b = _X0 + 8 * ax_i
+        s_ = (p[b] + p[b + 1] * alpha + p[b + 2] * alpha * alpha + p[b + 3] * S + p[b + 4] * S * alpha
+              + p[b + 5] * S * S + p[b + 6] * vinv + p[b + 7] * vinv * vinv)
+        if ax_i == 0:
+            dC0 = s_
+        elif ax_i == 1:
+            dC1 = s_
+        else:
+            dC2 = s_
+
+    CLt = CL * taper + dC1 * taper
+    CDt = CD + dC0
+    CSt = dC2 * taper
+    qa = qdyn * area
+    lift = CLt * qa
+    drag = CDt * qa
+    side = CSt * qa
+    # e_S = e_L x uvel (left of the path for level flight in the public frame)
+    Sx = Ly * evz - Lz * evy
+    Sy = Lz * evx - Lx * evz
+    Sz = Lx * evy - Ly * evx
+    Fx = lift * Lx - drag * evx + side * Sx
+    Fy = lift * Ly - drag * evy + side * Sy
+    Fz = lift * Lz - drag * evz + side * Sz
+
+    qad = qa * d
+    croll = taper * (Croll + p[_CRP] * w_roll)
+    cpitch = taper * (CM + p[_CMQ] * w_lat)
+    cbar = (1.0 - taper) * 0.5 * (p[_CRP] + p[_CMQ])  # isotropic in-plane damping past stall
+    Mroll = qad * croll
+    Mpitch = qad * cpitch
+    Mx = Mroll * ux + Mpitch * lx + qad * cbar * (w_roll * ux + w_lat * lx) + Mspin * c3x
+    My = Mroll * uy + Mpitch * ly + qad * cbar * (w_roll * uy + w_lat * ly) + Mspin * c3y
+    Mz = Mroll * uz + Mpitch * lz + qad * cbar * (w_roll * uz + w_lat * lz) + Mspin * c3z
+    if diag.shape[0] >= 8:
+        diag[0] = alpha
+        diag[1] = S
+        diag[2] = lift
+        diag[3] = drag
+        diag[4] = Mroll
+        diag[5] = Mpitch
+        diag[6] = Mspin
+        diag[7] = qdyn
+    return Fx, Fy, Fz, Mx, My, Mz
+
+
+@njit(cache=True, inline="always")
+def rhs_quat(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
+    """Singularity-free Newton-Euler equations in the public frame (the default formulation)."""
+    qw, qx, qy, qz = y[6], y[7], y[8], y[9]
+    qn = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    qw /= qn
+    qx /= qn
+    qy /= qn
+    qz /= qn
+    # rotation matrix body -> world
+    r00 = 1 - 2 * (qy * qy + qz * qz)
+    r01 = 2 * (qx * qy - qz * qw)
+    r02 = 2 * (qx * qz + qy * qw)
+    r10 = 2 * (qx * qy + qz * qw)
+    r11 = 1 - 2 * (qx * qx + qz * qz)
+    r12 = 2 * (qy * qz - qx * qw)
+    r20 = 2 * (qx * qz - qy * qw)
+    r21 = 2 * (qy * qz + qx * qw)
+    r22 = 1 - 2 * (qx * qx + qy * qy)
+    wx, wy, wz = y[10], y[11], y[12]
+    Fx, Fy, Fz, Mx, My, Mz = aero(
+        y[3] - p[_WX], y[4] - p[_WY], y[5] - p[_WZ], -r02, -r12, -r22, wx, wy, wz,
+        p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag,
+    )
+    m = p[_M]
+    out[0] = y[3]
+    out[1] = y[4]
+    out[2] = y[5]
+    out[3] = Fx / m
+    out[4] = Fy / m
+    out[5] = Fz / m - p[_G]  # gravity, public z up
+    # Euler's equations in body axes, Id = Ixx = Iyy, Ia = Izz (Sec. 2.3.2, eq. 2.12)
+    Ia = p[_IA]
+    Id = p[_ID]
+    bx = r00 * wx + r10 * wy + r20 * wz
+    by = r01 * wx + r11 * wy + r21 * wz
+    bz = r02 * wx + r12 * wy + r22 * wz
+    mbx = r00 * Mx + r10 * My + r20 * Mz
+    mby = r01 * Mx + r11 * My + r21 * Mz
+    mbz = r02 * Mx + r12 * My + r22 * Mz
+    dbx = (mbx - (Ia - Id) * by * bz) / Id
+    dby = (mby + (Ia - Id) * bz * bx) / Id
+    dbz = mbz / Ia
+    out[10] = r00 * dbx + r01 * dby + r02 * dbz
+    out[11] = r10 * dbx + r11 * dby + r12 * dbz
+    out[12] = r20 * dbx + r21 * dby + r22 * dbz
+    # quaternion kinematics, world angular velocity: qdot = 1/2 (0, w) (x) q
+    out[6] = -0.5 * (wx * qx + wy * qy + wz * qz)
+    out[7] = 0.5 * (qw * wx + wy * qz - wz * qy)
+    out[8] = 0.5 * (qw * wy + wz * qx - wx * qz)
+    out[9] = 0.5 * (qw * wz + wx * qy - wy * qx)
+
+
+@njit(cache=True, inline="always")
+def rhs_euler(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
+    """The thesis's 12-state equations exactly as App. B ``discfltEOM.m`` (thesis frame, z down)."""
+    f = y[6]
+    th = y[7]
+    st = math.sin(th)
+    ct = math.cos(th)
+    sf = math.sin(f)
+    cf = math.cos(f)
+    fd = y[8]
+    thd = y[9]
+    gd = y[10]
+    # T_c_N = [[ct, st*sf, -st*cf], [0, cf, sf], [st, -ct*sf, ct*cf]]; rows c1, c2, c3 in N
+    c1x, c1y, c1z = ct, st * sf, -st * cf
+    c2x, c2y, c2z = 0.0, cf, sf
+    c3x, c3y, c3z = st, -ct * sf, ct * cf
+    # omegaD_N_inC = [fd*ct, thd, fd*st + gd]; in N: T_c_N' * omegaC
+    oc1 = fd * ct
+    oc2 = thd
+    oc3 = fd * st + gd
+    wx = c1x * oc1 + c2x * oc2 + c3x * oc3
+    wy = c1y * oc1 + c2y * oc2 + c3y * oc3
+    wz = c1z * oc1 + c2z * oc2 + c3z * oc3
+    # thesis frame wind = (wx, -wy, -wz) of the public wind
+    Fx, Fy, Fz, Mx, My, Mz = aero(
+        y[3] - p[_WX], y[4] + p[_WY], y[5] + p[_WZ], c3x, c3y, c3z, wx, wy, wz,
+        p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag,
+    )
+    m = p[_M]
+    Ia = p[_IA]
+    Id = p[_ID]
+    M1 = c1x * Mx + c1y * My + c1z * Mz  # M = T_c_N * M_N, expressed in C
+    M2 = c2x * Mx + c2y * My + c2z * Mz
+    M3 = c3x * Mx + c3y * My + c3z * Mz
+    out[0] = y[3]
+    out[1] = y[4]
+    out[2] = y[5]
+    out[3] = Fx / m
+    out[4] = Fy / m
+    out[5] = Fz / m + p[_G]  # FgN = [0 0 m*g], z down
+    out[6] = fd
+    out[7] = thd
+    fdd = (M1 + Id * thd * fd * st - Ia * thd * (fd * st + gd) + Id * thd * fd * st) / Id / ct
+    out[8] = fdd
+    out[9] = (M2 + Ia * fd * ct * (fd * st + gd) - Id * fd * fd * ct * st) / Id
+    out[10] = (M3 - Ia * (fdd * st + thd * fd * ct)) / Ia
+    out[11] = gd
+    out[12] = 0.0
+
+
+@njit(cache=True, inline="always")
+def _rhs(form, y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
+    if form == FORM_QUAT:
+        rhs_quat(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out)
+    else:
+        rhs_euler(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out)
+
+
+@njit(cache=True, inline="always")
+def _hermite(y0, f0, y1, f1, h, s, out, n):
+    s2 = s * s
+    s3 = s2 * s
+    h00 = 2 * s3 - 3 * s2 + 1
+    h10 = s3 - 2 * s2 + s
+    h01 = -2 * s3 + 3 * s2
+    h11 = s3 - s2
+    for k in range(n):
+        out[k] = h00 * y0[k] + h10 * h * f0[k] + h01 * y1[k] + h11 * h * f1[k]
+
+
+@njit(cache=True, inline="always")
+def _hermite1(a0, d0, a1, d1, h, s):
+    s2 = s * s
+    s3 = s2 * s
+    return (2 * s3 - 3 * s2 + 1) * a0 + (s3 - 2 * s2 + s) * h * d0 + (-2 * s3 + 3 * s2) * a1 + (s3 - s2) * h * d1
+
+
+@njit(cache=True)
+def fly(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, atol, h_max, max_steps,
+        teval, out_states, out_final, out_summary):
+    """Integrate one flight with Dormand-Prince 5(4) and cubic-Hermite dense output.
+
+    ``teval`` must be ascending with NaNs only at the end; ``out_states[k]`` receives the state at
+    ``teval[k]`` (held at the landing state once landed). ``out_summary`` receives
+    ``[landed, t_final, peak_height, n_rhs, n_steps, failed]``.
+    """
+    n = 13 if form == FORM_QUAT else 12
+    zsign = 1.0 if form == FORM_QUAT else -1.0  # height = zsign * y[2]
+    y = np.empty(13)
+    ynew = np.empty(13)
+    ytmp = np.empty(13)
+    k1 = np.empty(13)
+    k2 = np.empty(13)
+    k3 = np.empty(13)
+    k4 = np.empty(13)
+    k5 = np.empty(13)
+    k6 = np.empty(13)
+    k7 = np.empty(13)
+    diag = np.empty(0)
+    for k in range(13):
+        y[k] = y0[k]
+    n_teval = teval.shape[0]
+    it = 0
+    t = 0.0
+    while it < n_teval and not math.isnan(teval[it]) and teval[it] <= 0.0:
+        for k in range(13):
+            out_states[it, k] = y[k]
+        it += 1
+    _rhs(form, y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k1)
+    n_rhs = 1
+    peak = zsign * y[2]
+    landed = False
+    failed = False
+    h = min(1e-3, h_max)
+    steps = 0
+    while t < t_end and steps < max_steps:
+        if t + h > t_end:
+            h = t_end - t
+        for k in range(n):
+            ytmp[k] = y[k] + h * _A21 * k1[k]
+        _rhs(form, ytmp, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k2)
+        for k in range(n):
+            ytmp[k] = y[k] + h * (_A31 * k1[k] + _A32 * k2[k])
+        _rhs(form, ytmp, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k3)
+        for k in range(n):
+            ytmp[k] = y[k] + h * (_A41 * k1[k] + _A42 * k2[k] + _A43 * k3[k])
+        _rhs(form, ytmp, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k4)
+        for k in range(n):
+            ytmp[k] = y[k] + h * (_A51 * k1[k] + _A52 * k2[k] + _A53 * k3[k] + _A54 * k4[k])
+        _rhs(form, ytmp, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k5)
+        for k in range(n):
+            ytmp[k] = y[k] + h * (_A61 * k1[k] + _A62 * k2[k] + _A63 * k3[k] + _A64 * k4[k] + _A65 * k5[k])
+        _rhs(form, ytmp, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k6)
+        for k in range(n):
+            ynew[k] = y[k] + h * (_B1 * k1[k] + _B3 * k3[k] + _B4 * k4[k] + _B5 * k5[k] + _B6 * k6[k])
+        _rhs(form, ynew, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k7)
+        n_rhs += 6
+        err = 0.0
+        finite = True
+        for k in range(n):
+            e = h * (_E1 * k1[k] + _E3 * k3[k] + _E4 * k4[k] + _E5 * k5[k] + _E6 * k6[k] + _E7 * k7[k])
+            sc = atol + rtol * max(abs(y[k]), abs(ynew[k]))
+            r = e / sc
+            err += r * r
+            if not math.isfinite(ynew[k]) or not math.isfinite(k7[k]):
+                finite = False
+        err = math.sqrt(err / n)
+        if not finite or not math.isfinite(err):
+            h *= 0.25
+            if h < 1e-12:
+                failed = True
+                break
+            continue
+        if err > 1.0:
+            h *= max(0.2, 0.9 * err ** -0.2)
+            if h < 1e-12:
+                failed = True
+                break
+            continue
+        # accepted step [t, t + h]
+        steps += 1
+        t1 = t + h
+        z0 = zsign * y[2]
+        z1 = zsign * ynew[2]
+        vz0 = zsign * y[5]
+        vz1 = zsign * ynew[5]
+        if vz0 > 0.0 and vz1 <= 0.0:  # apex inside the step
+            s_ap = vz0 / (vz0 - vz1)
+            peak = max(peak, _hermite1(z0, vz0, z1, vz1, h, s_ap))
+        peak = max(peak, z1)
+        t_stop = t1
+        s_land = 1.0
+        if ground and z0 > 0.0 and z1 <= 0.0:  # the centre of mass reaches the ground
+            lo = 0.0
+            hi = 1.0
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                if _hermite1(z0, vz0, z1, vz1, h, mid) > 0.0:
+                    lo = mid
+                else:
+                    hi = mid
+            s_land = 0.5 * (lo + hi)
+            t_stop = t + s_land * h
+            landed = True
+        while it < n_teval and not math.isnan(teval[it]) and teval[it] <= t_stop:
+            s = (teval[it] - t) / h
+            _hermite(y, k1, ynew, k7, h, s, ytmp, n)
+            for k in range(n):
+                out_states[it, k] = ytmp[k]
+            if form == FORM_QUAT:
+                qn = math.sqrt(ytmp[6] ** 2 + ytmp[7] ** 2 + ytmp[8] ** 2 + ytmp[9] ** 2)
+                for k in range(6, 10):
+                    out_states[it, k] /= qn
+            it += 1
+        if landed:
+            _hermite(y, k1, ynew, k7, h, s_land, ytmp, n)
+            ytmp[2] = 0.0
+            for k in range(n):
+                y[k] = ytmp[k]
+            t = t_stop
+            break
+        for k in range(n):
+            y[k] = ynew[k]
+            k1[k] = k7[k]
+        if form == FORM_QUAT:  # project back onto the unit quaternions
+            qn = math.sqrt(y[6] ** 2 + y[7] ** 2 + y[8] ** 2 + y[9] ** 2)
+            for k in range(6, 10):
+                y[k] /= qn
+        t = t1
+        # step-size update
+        if err < 1e-10:
+            fac = 5.0
+        else:
+            fac = min(5.0, max(0.2, 0.9 * err ** -0.2))
+        h = min(h * fac, h_max)
+    if form == FORM_QUAT:
+        qn = math.sqrt(y[6] ** 2 + y[7] ** 2 + y[8] ** 2 + y[9] ** 2)
+        for k in range(6, 10):
+            y[k] /= qn
+    # remaining requested times: hold the final (landing) state
+    while it < n_teval:
+        if math.isnan(teval[it]):
+            for k in range(13):
+                out_states[it, k] = math.nan
+        else:
+            for k in range(13):
+                out_states[it, k] = y[k]
+        it += 1
+    for k in range(13):
+        out_final[k] = y[k]
+    if form != FORM_QUAT:
+        out_final[12] = 0.0
+    out_summary[0] = 1.0 if landed else 0.0
+    out_summary[1] = t
+    out_summary[2] = peak
+    out_summary[3] = n_rhs
+    out_summary[4] = steps
+    out_summary[5] = 1.0 if (failed or steps >= max_steps) else 0.0
+
+
+@njit(cache=True, parallel=True)
+def fly_batch_parallel(Y0, P, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, atol, h_max,
+                       max_steps, TE, out_states, out_final, out_summary):
+    N = Y0.shape[0]
+    for i in prange(N):
+        ii = np.int64(i)
+        ip = ii if P.shape[0] > 1 else np.int64(0)
+        ie = ii if TE.shape[0] > 1 else np.int64(0)
+        io = ii if out_states.shape[0] > 1 else np.int64(0)
+        fly(Y0[i], P[ip], kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, atol, h_max,
+            max_steps, TE[ie], out_states[io], out_final[i], out_summary[i])
+
+
+@njit(cache=True)
+def fly_batch_serial(Y0, P, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, atol, h_max,
+                     max_steps, TE, out_states, out_final, out_summary):
+    N = Y0.shape[0]
+    for i in range(N):
+        ii = np.int64(i)
+        ip = ii if P.shape[0] > 1 else np.int64(0)
+        ie = ii if TE.shape[0] > 1 else np.int64(0)
+        io = ii if out_states.shape[0] > 1 else np.int64(0)
+        fly(Y0[i], P[ip], kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, atol, h_max,
+            max_steps, TE[ie], out_states[io], out_final[i], out_summary[i])
+
+
+@njit(cache=True)
+def loads_quat(states, P, kind, t1x, t1c, n1, t2x, t2y, t2c, out):
+    """Forces and moments along public-frame states (n, 13).
+
+    ``out[:, :8]`` = alpha, S, lift, drag, roll, pitch, spin moments, q; ``out[:, 8:11]`` aero force
+    (world), ``out[:, 11:14]`` aero moment (world).
+    """
+    diag = np.empty(8)
+    for i in range(states.shape[0]):
+        p = P[i if P.shape[0] > 1 else 0]
+        y = states[i]
+        qw, qx, qy, qz = y[6], y[7], y[8], y[9]
+        qn = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+        qw /= qn
+        qx /= qn
+        qy /= qn
+        qz /= qn
+        r02 = 2 * (qx * qz + qy * qw)
+        r12 = 2 * (qy * qz - qx * qw)
+        r22 = 1 - 2 * (qx * qx + qy * qy)
+        F = aero(y[3] - p[_WX], y[4] - p[_WY], y[5] - p[_WZ], -r02, -r12, -r22, y[10], y[11], y[12],
+                 p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag)
+        for k in range(8):
+            out[i, k] = diag[k]
+        for k in range(6):
+            out[i, 8 + k] = F[k]
