@@ -1,0 +1,1 @@
+"""Agents for the frisbee-gym envs: baselines (random, hand-crafted, search oracle) and SB3 helpers."""

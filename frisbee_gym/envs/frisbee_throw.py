@@ -1,0 +1,517 @@
+"""``FrisbeeThrow-v0``: choose the release of one throw; the flight core flies the disc.
+
+The numerical work (action -> release, release noise, rewards, observations) lives in
+:class:`ThrowConfig`, which works on batches. The single env calls it with a batch of one and the native
+vector env (:mod:`frisbee_gym.envs.vector`) with a batch of ``num_envs``, so that both give the same numbers
+by construction.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from frisbee_gym.physics import MODEL_NAMES, Air, Disc, release_states, simulate, simulate_batch
+
+ACTION_NAMES = ("speed", "spin", "pitch", "roll", "aoa")
+"""The five release quantities, in the order of the action vector."""
+
+ACTION_UNITS = ("m/s", "rad/s", "deg", "deg", "deg")
+
+# The thesis's "common throw" (Sec. 2.4.3, Fig. 2-9): 14 m/s, 50 rad/s, pitch 11 deg, roll 0, alpha 5 deg.
+COMMON_THROW = (14.0, 50.0, 11.0, 0.0, 5.0)
+# Its downrange distance in the thesis (Sec. 2.4.3: "about 25 m" with the Potts & Crowther tables).
+COMMON_THROW_RANGE_M = 25.0
+
+INFO_KEYS = (
+    "release_speed",
+    "release_spin",
+    "release_pitch",
+    "release_roll",
+    "release_aoa",
+    "landing_x",
+    "landing_y",
+    "flight_time",
+    "peak_height",
+    "landing_speed",
+    "landed",
+    "wind_x",
+    "wind_y",
+    "wind_z",
+)
+TARGET_INFO_KEYS = ("target_x", "target_y", "miss_distance", "hit")
+
+
+def _pair(name: str, value: Any) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{name} must be a (low, high) pair of numbers, got {value!r}") from err
+    if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+        raise ValueError(f"{name} must be finite with low <= high, got {value!r}")
+    return lo, hi
+
+
+@dataclass(frozen=True)
+class ThrowConfig:
+    """Everything that defines a ``FrisbeeThrow`` task; the keyword arguments of both envs.
+
+    See :class:`FrisbeeThrowEnv` for the meaning of each field.
+    """
+
+    reward: str = "distance"
+    speed_range: tuple[float, float] = (5.0, 22.4)
+    spin_range: tuple[float, float] = (10.0, 90.0)
+    pitch_range: tuple[float, float] = (-10.0, 30.0)
+    roll_range: tuple[float, float] = (-30.0, 30.0)
+    aoa_range: tuple[float, float] = (-10.0, 20.0)
+    release_height: float = 1.0
+    target_x_range: tuple[float, float] = (15.0, 45.0)
+    target_y_range: tuple[float, float] = (-8.0, 8.0)
+    hit_radius: float = 2.0
+    hit_bonus: float = 10.0
+    miss_weight: float = 1.0
+    wind: Any = None
+    wind_speed_range: tuple[float, float] = (0.0, 5.0)
+    release_noise: tuple[float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0)
+    model: Any = "potts-crowther"
+    disc: Disc | None = None
+    air: Air | None = None
+    t_end: float = 30.0
+    rtol: float | None = None
+    atol: float | None = None
+    # derived, filled in __post_init__
+    _lo: np.ndarray = field(init=False, repr=False, compare=False)
+    _hi: np.ndarray = field(init=False, repr=False, compare=False)
+    _fixed_wind: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.reward not in ("distance", "target"):
+            raise ValueError(f"reward must be 'distance' or 'target', got {self.reward!r}")
+        ranges = [
+            _pair(f"{n}_range", getattr(self, f"{n}_range"))
+            for n in ("speed", "spin", "pitch", "roll", "aoa")
+        ]
+        if ranges[0][0] <= 0.0:
+            raise ValueError(f"speed_range must be positive, got {self.speed_range!r}")
+        for name in ("speed", "spin", "pitch", "roll", "aoa"):
+            object.__setattr__(self, f"{name}_range", ranges[ACTION_NAMES.index(name)])
+        for name in ("target_x_range", "target_y_range", "wind_speed_range"):
+            object.__setattr__(self, name, _pair(name, getattr(self, name)))
+        if self.wind_speed_range[0] < 0:
+            raise ValueError(f"wind_speed_range must be >= 0, got {self.wind_speed_range!r}")
+        for name in ("release_height", "hit_radius", "hit_bonus", "miss_weight", "t_end"):
+            v = float(getattr(self, name))
+            if not math.isfinite(v) or v < 0 or (name in ("release_height", "t_end") and v == 0):
+                raise ValueError(
+                    f"{name} must be a finite {'positive' if name != 'hit_bonus' else 'non-negative'}"
+                    f" number, got {getattr(self, name)!r}"
+                )
+            object.__setattr__(self, name, v)
+        for name in ("rtol", "atol"):
+            v = getattr(self, name)
+            if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(
+                    f"{name} must be None (the flight core's default) or a positive number, got {v!r}"
+                )
+        noise = np.asarray(self.release_noise, dtype=float)
+        if noise.shape != (5,) or not np.all(np.isfinite(noise)) or np.any(noise < 0):
+            raise ValueError(
+                "release_noise must be 5 finite standard deviations >= 0 for "
+                f"{ACTION_NAMES} in {ACTION_UNITS}, got {self.release_noise!r}"
+            )
+        object.__setattr__(self, "release_noise", tuple(float(v) for v in noise))
+        if isinstance(self.model, str) and self.model not in MODEL_NAMES:
+            raise ValueError(f"model must be one of {MODEL_NAMES} or an AeroModel, got {self.model!r}")
+        if self.disc is not None and not isinstance(self.disc, Disc):
+            raise TypeError(f"disc must be a frisbee_gym.physics.Disc, got {type(self.disc).__name__}")
+        if self.air is not None and not isinstance(self.air, Air):
+            raise TypeError(f"air must be a frisbee_gym.physics.Air, got {type(self.air).__name__}")
+        wind = self.wind
+        if wind is None and self.air is not None and np.any(np.asarray(self.air.wind, float) != 0):
+            wind = tuple(float(w) for w in self.air.wind)  # the Air's own wind is a fixed wind
+            object.__setattr__(self, "wind", wind)
+        if wind is None or isinstance(wind, str):
+            if wind not in (None, "random"):
+                raise ValueError(f"wind must be None, 'random' or a (3,) velocity in m/s, got {wind!r}")
+            fixed = np.zeros(3)
+        else:
+            fixed = np.asarray(wind, dtype=float)
+            if fixed.shape != (3,) or not np.all(np.isfinite(fixed)):
+                raise ValueError(
+                    f"wind must be None, 'random' or a finite (3,) velocity in m/s, got {wind!r}"
+                )
+            object.__setattr__(self, "wind", tuple(float(w) for w in fixed))
+        fixed.flags.writeable = False
+        lo = np.array([r[0] for r in ranges])
+        hi = np.array([r[1] for r in ranges])
+        lo.flags.writeable = False
+        hi.flags.writeable = False
+        object.__setattr__(self, "_lo", lo)
+        object.__setattr__(self, "_hi", hi)
+        object.__setattr__(self, "_fixed_wind", fixed)
+
+    # ----------------------------------------------------------------- spaces
+    @property
+    def has_target(self) -> bool:
+        return self.reward == "target"
+
+    @property
+    def has_wind(self) -> bool:
+        return self.wind is not None
+
+    @property
+    def wind_scale(self) -> float:
+        """The wind is observed in units of this speed (m/s), so that each component lies in [-1, 1]."""
+        if self.wind == "random":
+            return max(self.wind_speed_range[1], 1.0)
+        return max(float(np.linalg.norm(self._fixed_wind)), 1.0)
+
+    @property
+    def obs_dim(self) -> int:
+        return 1 + 2 * self.has_target + 3 * self.has_wind
+
+    def observation_space(self) -> spaces.Box:
+        low = [0.0] + [-1.0] * (self.obs_dim - 1)
+        high = [max(10.0, self.release_height)] + [1.0] * (self.obs_dim - 1)
+        return spaces.Box(np.array(low, np.float32), np.array(high, np.float32), dtype=np.float32)
+
+    @staticmethod
+    def action_space() -> spaces.Box:
+        return spaces.Box(-1.0, 1.0, (5,), dtype=np.float32)
+
+    # ----------------------------------------------------------------- mapping
+    def check_actions(self, actions: Any, n: int | None = None) -> np.ndarray:
+        """(n, 5) float64 actions from anything array-like; ValueError on NaN/inf or a wrong shape.
+
+        Finite actions outside [-1, 1] are clipped to the box (documented clip).
+        """
+        a = np.asarray(actions, dtype=np.float64)
+        want = (5,) if n is None else (n, 5)
+        if a.shape != want:
+            raise ValueError(f"action must have shape {want} (speed, spin, pitch, roll, aoa), got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"action must be finite (no NaN/inf), got {actions!r}")
+        return np.clip(a.reshape(-1, 5), -1.0, 1.0)
+
+    def action_to_release(self, actions: np.ndarray) -> np.ndarray:
+        """Map actions in [-1, 1]^5 linearly onto the ranges: (n, 5) physical release in ACTION_UNITS."""
+        return self._lo + (np.asarray(actions, float) + 1.0) * 0.5 * (self._hi - self._lo)
+
+    def release_to_action(self, release: Any) -> np.ndarray:
+        """Inverse of :meth:`action_to_release`, clipped to the box (a range of zero width maps to 0)."""
+        r = np.asarray(release, float)
+        width = self._hi - self._lo
+        safe = np.where(width > 0, width, 1.0)
+        a = np.where(width > 0, 2.0 * (r - self._lo) / safe - 1.0, 0.0)
+        return np.clip(a, -1.0, 1.0)
+
+    def apply_noise(self, release: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """Release plus ``z`` (standard normal, (n, 5)) times the noise std, clipped to the ranges."""
+        return np.clip(release + z * np.asarray(self.release_noise), self._lo, self._hi)
+
+    @property
+    def noisy(self) -> bool:
+        return any(s > 0 for s in self.release_noise)
+
+    # ----------------------------------------------------------------- random draws (one env's rng)
+    def draw_episode(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """Draw one episode's target (2,) and wind (3,) from one env's generator, in this fixed order."""
+        target = np.zeros(2)
+        if self.has_target:
+            u = rng.uniform(size=2)
+            target = np.array(
+                [
+                    self.target_x_range[0] + u[0] * (self.target_x_range[1] - self.target_x_range[0]),
+                    self.target_y_range[0] + u[1] * (self.target_y_range[1] - self.target_y_range[0]),
+                ]
+            )
+        wind = np.array(self._fixed_wind)
+        if self.wind == "random":
+            u = rng.uniform(size=2)
+            speed = self.wind_speed_range[0] + u[0] * (self.wind_speed_range[1] - self.wind_speed_range[0])
+            heading = 2.0 * np.pi * u[1]
+            wind = np.array([speed * np.cos(heading), speed * np.sin(heading), 0.0])
+        return target, wind
+
+    def draw_noise(self, rng: np.random.Generator) -> np.ndarray:
+        """One throw's standard-normal release noise (5,), drawn only when some noise std is > 0."""
+        return rng.standard_normal(5) if self.noisy else np.zeros(5)
+
+    # ----------------------------------------------------------------- observation
+    def observe(self, target: np.ndarray, wind: np.ndarray) -> np.ndarray:
+        """(n, obs_dim) float32: release height (m), target scaled to [-1, 1], wind / wind_scale."""
+        target = np.asarray(target, float).reshape(-1, 2)
+        wind = np.asarray(wind, float).reshape(-1, 3)
+        parts = [np.full((len(target), 1), self.release_height)]
+        if self.has_target:
+            (x0, x1), (y0, y1) = self.target_x_range, self.target_y_range
+            tx = np.where(x1 > x0, 2.0 * (target[:, 0] - x0) / max(x1 - x0, 1e-300) - 1.0, 0.0)
+            ty = np.where(y1 > y0, 2.0 * (target[:, 1] - y0) / max(y1 - y0, 1e-300) - 1.0, 0.0)
+            parts.append(np.stack([tx, ty], axis=1))
+        if self.has_wind:
+            parts.append(wind / self.wind_scale)
+        return np.concatenate(parts, axis=1).astype(np.float32)
+
+    # ----------------------------------------------------------------- flight and reward
+    def initial_states(self, release: np.ndarray) -> np.ndarray:
+        r = np.asarray(release, float).reshape(-1, 5)
+        return release_states(r[:, 0], r[:, 1], r[:, 2], r[:, 3], r[:, 4], height=self.release_height)
+
+    def fly(self, release: np.ndarray, wind: np.ndarray) -> Any:
+        """Fly a batch of physical releases (n, 5) in winds (n, 3) with one ``simulate_batch`` call."""
+        return simulate_batch(
+            self.initial_states(release),
+            model=self.model,
+            disc=self.disc,
+            air=self.air,
+            wind=np.asarray(wind, float).reshape(-1, 3),
+            t_end=self.t_end,
+            **self._tolerances(),
+        )
+
+    def _tolerances(self) -> dict[str, float]:
+        return {k: v for k, v in (("rtol", self.rtol), ("atol", self.atol)) if v is not None}
+
+    def outcome(
+        self, result: Any, release: np.ndarray, target: np.ndarray, wind: np.ndarray
+    ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Rewards (n,) and info arrays (n,) of a flown batch; the ``reward_*`` parts sum to the reward."""
+        release = np.asarray(release, float).reshape(-1, 5)
+        target = np.asarray(target, float).reshape(-1, 2)
+        wind = np.asarray(wind, float).reshape(-1, 3)
+        landing = np.asarray(result.landing_position, float)
+        info: dict[str, np.ndarray] = {f"release_{n}": release[:, i] for i, n in enumerate(ACTION_NAMES)}
+        info.update(
+            landing_x=landing[:, 0],
+            landing_y=landing[:, 1],
+            flight_time=np.asarray(result.flight_time_s, float),
+            peak_height=np.asarray(result.peak_height_m, float),
+            landing_speed=np.asarray(result.landing_speed_m_s, float),
+            landed=np.asarray(result.landed, bool),
+            wind_x=wind[:, 0],
+            wind_y=wind[:, 1],
+            wind_z=wind[:, 2],
+        )
+        bad = ~(np.isfinite(landing[:, :2]).all(axis=1) & np.isfinite(info["flight_time"]))
+        if np.any(bad):
+            i = int(np.flatnonzero(bad)[0])
+            raise RuntimeError(
+                "the flight core returned a non-finite landing for the release "
+                f"{dict(zip(ACTION_NAMES, release[i].tolist(), strict=True))} with wind {wind[i].tolist()}"
+            )
+        if self.has_target:
+            miss = np.hypot(landing[:, 0] - target[:, 0], landing[:, 1] - target[:, 1])
+            hit = miss <= self.hit_radius
+            parts = {
+                "reward_miss": -self.miss_weight * miss,
+                "reward_hit": np.where(hit, self.hit_bonus, 0.0),
+            }
+            info.update(target_x=target[:, 0], target_y=target[:, 1], miss_distance=miss, hit=hit)
+        else:
+            parts = {"reward_distance": np.asarray(result.range_m, float).copy()}
+        reward = np.zeros(len(release))
+        for value in parts.values():  # the same order as the parts are listed in info
+            reward = reward + value
+        info.update(parts)
+        return reward, info
+
+    def reward_keys(self) -> tuple[str, ...]:
+        return ("reward_miss", "reward_hit") if self.has_target else ("reward_distance",)
+
+
+def _scalar(v: Any) -> Any:
+    v = np.asarray(v)
+    return bool(v) if v.dtype == np.bool_ else float(v)
+
+
+class FrisbeeThrowEnv(gym.Env[np.ndarray, np.ndarray]):
+    r"""One throw of a flying disc: choose the release, the flight core flies it.
+
+    ## Description
+    The agent picks the release of a right-hand backhand throw: speed, spin, pitch, roll and angle of
+    attack. The disc is released ``release_height`` above the ground, straight downrange (+x); the flight
+    core (:func:`frisbee_gym.physics.simulate_batch`, Hummel 2003 with the Potts & Crowther tables by
+    default) flies it until it lands. One step is one throw.
+
+    Frame: x downrange, y to the left, z up, origin on the ground below the release point (the public
+    frame of :mod:`frisbee_gym.physics`).
+
+    ## Action Space
+    ``Box(-1, 1, (5,), float32)``, mapped linearly onto the physical ranges (all kwargs):
+
+    | Num | Action | default range | unit |
+    |-----|--------|---------------|------|
+    | 0 | release speed | 5 .. 22.4 (the thesis's thrower peaked at 22.4 m/s) | m/s |
+    | 1 | spin, positive clockwise seen from above | 10 .. 90 | rad/s |
+    | 2 | pitch, positive leading edge up | -10 .. 30 | deg |
+    | 3 | roll, positive right edge down | -30 .. 30 | deg |
+    | 4 | angle of attack (the velocity points pitch - aoa above horizontal) | -10 .. 20 | deg |
+
+    Finite actions outside [-1, 1] are clipped to the box; an action with NaN/inf or of another shape
+    raises ``ValueError``. With ``release_noise`` the physical release gets Gaussian noise (clipped to
+    the ranges); ``info["release_*"]`` is the release actually flown.
+
+    ## Observation Space
+    ``Box(float32)`` of length 1, 3, 4 or 6:
+
+    | Num | Observation | present | scale |
+    |-----|-------------|---------|-------|
+    | 0 | release height | always | m |
+    | 1, 2 | target (x, y) | ``reward="target"`` | ``target_x_range``, ``target_y_range`` mapped to [-1, 1] |
+    | last 3 | wind (x, y, z) | ``wind`` is not None | m/s divided by ``wind_scale`` (see below) |
+
+    ``wind_scale`` is ``wind_speed_range[1]`` for a random wind, the fixed wind's speed otherwise, at
+    least 1 m/s.
+
+    ## Rewards
+    * ``reward="distance"``: ``reward_distance`` = the downrange distance x at landing, in m.
+    * ``reward="target"``: ``reward_miss = -miss_weight * miss`` (miss = horizontal distance of the landing
+      point from the target, m) plus ``reward_hit = hit_bonus`` when ``miss <= hit_radius``;
+      ``info["hit"]`` says which.
+
+    The parts are in ``info`` and sum exactly to the reward (a Python float).
+
+    ## Starting State
+    ``reset`` draws, from the env's ``np_random`` and in this order: the target (uniform in
+    ``target_x_range`` x ``target_y_range``, target mode only), then, with ``wind="random"``, a horizontal
+    wind of speed uniform in ``wind_speed_range`` and heading uniform in [0, 2 pi).
+
+    ## Episode End
+    Every episode is one throw: ``terminated=True`` after the first step, never ``truncated``.
+
+    ## Info
+    ``release_speed/spin/pitch/roll/aoa`` (flown), ``landing_x``, ``landing_y`` (m), ``flight_time`` (s),
+    ``peak_height`` (m), ``landing_speed`` (m/s), ``landed`` (False if ``t_end`` came first), ``wind_x/y/z``,
+    the ``reward_*`` parts, and in target mode ``target_x``, ``target_y``, ``miss_distance``, ``hit``.
+
+    ## Arguments
+    ``gym.make("FrisbeeThrow-v0", reward="distance", ...)`` with:
+
+    * ``render_mode``: None, ``"rgb_array"`` (side and top view of the last flight) or ``"human"``.
+    * ``reward``: ``"distance"`` or ``"target"``.
+    * ``speed_range``, ``spin_range``, ``pitch_range``, ``roll_range``, ``aoa_range``: (low, high) of each
+      action.
+    * ``release_height``: m above the ground (1.0, the thesis's App. A).
+    * ``target_x_range`` (15, 45) m, ``target_y_range`` (-8, 8) m, ``hit_radius`` 2 m, ``hit_bonus`` 10,
+      ``miss_weight`` 1 per m.
+    * ``wind``: None, a fixed (3,) wind velocity in m/s (the velocity the air moves with), or ``"random"``;
+      ``wind_speed_range`` (0, 5) m/s for the random wind. An ``air`` with a non-zero wind counts as a
+      fixed wind.
+    * ``release_noise``: 5 standard deviations (m/s, rad/s, deg, deg, deg), default all 0.
+    * ``model``: a name in ``frisbee_gym.physics.MODEL_NAMES`` or an ``AeroModel``; ``disc``, ``air``: physics
+      values (defaults of the flight core); ``t_end``: longest flight simulated, s.
+    * ``rtol``, ``atol``: integrator tolerances passed to ``simulate_batch`` (None: the flight core's
+      defaults, landing points to well under 1 mm); looser values trade accuracy for throws per second
+      (``benchmarks/bench_env.py`` measures both).
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 4}
+
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
+            )
+        self.render_mode = render_mode
+        self.config = ThrowConfig(**kwargs)
+        self.action_space = self.config.action_space()
+        self.observation_space = self.config.observation_space()
+        self._target = np.zeros(2)
+        self._wind = np.zeros(3)
+        self._last: dict[str, Any] | None = None
+        self._done = False
+        self._fig: Any = None
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        self._target, self._wind = self.config.draw_episode(self.np_random)
+        self._last = None
+        self._done = False
+        obs = self.config.observe(self._target, self._wind)[0]
+        info: dict[str, Any] = {}
+        if self.config.has_target:
+            info.update(target_x=float(self._target[0]), target_y=float(self._target[1]))
+        if self.config.has_wind:
+            info.update(wind_x=float(self._wind[0]), wind_y=float(self._wind[1]), wind_z=float(self._wind[2]))
+        return obs, info
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        cfg = self.config
+        a = cfg.check_actions(action)
+        release = cfg.action_to_release(a)
+        if cfg.noisy:
+            release = cfg.apply_noise(release, cfg.draw_noise(self.np_random)[None])
+        result = cfg.fly(release, self._wind[None])
+        reward, info_arr = cfg.outcome(result, release, self._target[None], self._wind[None])
+        info = {k: _scalar(v[0]) for k, v in info_arr.items()}
+        self._last = dict(release=release[0], wind=self._wind.copy(), target=self._target.copy(), info=info)
+        self._done = True
+        obs = cfg.observe(self._target, self._wind)[0]
+        if self.render_mode == "human":
+            self.render()
+        # float(sum of the float parts, in order) equals the reward exactly
+        return obs, float(reward[0]), True, False, info
+
+    # ----------------------------------------------------------------- rendering
+    def _trajectory(self) -> np.ndarray:
+        assert self._last is not None
+        from frisbee_gym.physics import Air as _Air
+
+        base = self.config.air if self.config.air is not None else _Air()
+        air = _Air(density=base.density, wind=tuple(self._last["wind"]), gravity=base.gravity)
+        state = self.config.initial_states(self._last["release"][None])[0]
+        flight = simulate(
+            state,
+            model=self.config.model,
+            disc=self.config.disc,
+            air=air,
+            t_end=self.config.t_end,
+            **self.config._tolerances(),
+        )
+        return np.asarray(flight.position, float)
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn(
+                "You are calling render method without specifying any render mode. "
+                "You can specify the render_mode at initialization, "
+                'e.g. gym.make("FrisbeeThrow-v0", render_mode="rgb_array")'
+            )
+            return None
+        from frisbee_gym.envs.render import flight_rgb, show_rgb
+
+        tracks = [] if self._last is None else [self._trajectory()]
+        target = self._target if self.config.has_target else None
+        title = "FrisbeeThrow-v0"
+        if self._last is not None:
+            i = self._last["info"]
+            title += f": {i['landing_x']:.1f} m downrange, {i['flight_time']:.2f} s"
+        frame = flight_rgb(
+            tracks,
+            target=target,
+            hit_radius=self.config.hit_radius if target is not None else None,
+            wind=self._wind if self.config.has_wind else None,
+            title=title,
+        )
+        if self.render_mode == "human":
+            self._fig = show_rgb(frame, self._fig)
+            return None
+        return frame
+
+    def close(self) -> None:
+        if self._fig is not None:
+            import matplotlib.pyplot as plt
+
+            plt.close(self._fig)
+            self._fig = None
