@@ -160,11 +160,15 @@ def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y,
         CL = _spline1(0, a_eval, t1x, t1c, n1, hold)
         CD = _spline1(1, a_eval, t1x, t1c, n1, hold)
         CM = _spline1(2, a_eval, t1x, t1c, n1, hold)
-        # CRr(alpha, AdvR), interp2 spline; mirror symmetry for negative spin
-        if S >= 0.0:
-            Croll = _spline2(a_eval, S, t2x, t2y, t2c)
-        else:
-            Croll = -_spline2(a_eval, -S, t2x, t2y, t2c)
+        # CRr(alpha, AdvR), interp2 spline. Mirror symmetry makes the roll moment odd in spin; below
+        # the first measured spin row (AdvR = 0.17) it is faded linearly to zero at zero spin, so it
+        # stays continuous (the table's AdvR = 0 row, |CRr| <= 0.002, contradicts that symmetry).
+        Sa = abs(S)
+        Croll = _spline2(a_eval, Sa, t2x, t2y, t2c)
+        if Sa < t2y[1]:
+            Croll *= Sa / t2y[1]
+        if S < 0.0:
+            Croll = -Croll
     else:
         CL = p[_CLO] + p[_CLA] * a_eval  # eq. 3.1
         alpha0 = -p[_CLO] / p[_CLA]  # zero-lift angle
@@ -330,7 +334,7 @@ def rhs_euler(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
     out[12] = 0.0
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _rhs(form, y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
     if form == FORM_QUAT:
         rhs_quat(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out)
