@@ -13,8 +13,8 @@ import pytest
 
 from frisbee_gym.physics import (
     PARAM_INDEX,
-    Air,
     AeroModel,
+    Air,
     Release,
     param_matrix,
     release_state,

@@ -49,6 +49,16 @@ _E4 = 71.0 / 1920.0
 _E5 = -17253.0 / 339200.0
 _E6 = 22.0 / 525.0
 _E7 = -1.0 / 40.0
+# rows: stages 2..7 (stage 7 row = the 5th-order weights b, so that ynew is its argument)
+_DP_A = np.array([
+    [0, 0, 0, 0, 0, 0, 0],
+    [_A21, 0, 0, 0, 0, 0, 0],
+    [_A31, _A32, 0, 0, 0, 0, 0],
+    [_A41, _A42, _A43, 0, 0, 0, 0],
+    [_A51, _A52, _A53, _A54, 0, 0, 0],
+    [_A61, _A62, _A63, _A64, _A65, 0, 0],
+    [_B1, 0.0, _B3, _B4, _B5, _B6, 0],
+])
 
 
 @njit(cache=True, inline="always")
@@ -334,7 +344,7 @@ def rhs_euler(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
     out[12] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _rhs(form, y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
     if form == FORM_QUAT:
         rhs_quat(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out)
@@ -375,13 +385,13 @@ def fly(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, ato
     y = np.empty(13)
     ynew = np.empty(13)
     ytmp = np.empty(13)
-    k1 = np.empty(13)
-    k2 = np.empty(13)
-    k3 = np.empty(13)
-    k4 = np.empty(13)
-    k5 = np.empty(13)
-    k6 = np.empty(13)
-    k7 = np.empty(13)
+    K = np.empty((7, 13))  # stage derivatives; K[0] = f(t, y), K[6] = f(t + h, ynew) (FSAL)
+    k1 = K[0]
+    k3 = K[2]
+    k4 = K[3]
+    k5 = K[4]
+    k6 = K[5]
+    k7 = K[6]
     diag = np.empty(0)
     for k in range(13):
         y[k] = y0[k]
@@ -402,24 +412,17 @@ def fly(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, ato
     while t < t_end and steps < max_steps:
         if t + h > t_end:
             h = t_end - t
-        for k in range(n):
-            ytmp[k] = y[k] + h * _A21 * k1[k]
-        _rhs(form, ytmp, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k2)
-        for k in range(n):
-            ytmp[k] = y[k] + h * (_A31 * k1[k] + _A32 * k2[k])
-        _rhs(form, ytmp, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k3)
-        for k in range(n):
-            ytmp[k] = y[k] + h * (_A41 * k1[k] + _A42 * k2[k] + _A43 * k3[k])
-        _rhs(form, ytmp, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k4)
-        for k in range(n):
-            ytmp[k] = y[k] + h * (_A51 * k1[k] + _A52 * k2[k] + _A53 * k3[k] + _A54 * k4[k])
-        _rhs(form, ytmp, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k5)
-        for k in range(n):
-            ytmp[k] = y[k] + h * (_A61 * k1[k] + _A62 * k2[k] + _A63 * k3[k] + _A64 * k4[k] + _A65 * k5[k])
-        _rhs(form, ytmp, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k6)
-        for k in range(n):
-            ynew[k] = y[k] + h * (_B1 * k1[k] + _B3 * k3[k] + _B4 * k4[k] + _B5 * k5[k] + _B6 * k6[k])
-        _rhs(form, ynew, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k7)
+        # stages 2..7 through one call site (keeps the compiled code small)
+        for st in range(1, 7):
+            for k in range(n):
+                acc = 0.0
+                for j in range(st):
+                    acc += _DP_A[st, j] * K[j, k]
+                ytmp[k] = y[k] + h * acc
+            if st == 6:
+                for k in range(n):
+                    ynew[k] = ytmp[k]
+            _rhs(form, ytmp, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, K[st])
         n_rhs += 6
         err = 0.0
         finite = True
