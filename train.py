@@ -38,9 +38,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         default=None,
         help="one agent to train/evaluate; default: the table of random, handcrafted, ppo and oracle",
     )
-    p.add_argument(
-        "--timesteps", type=int, default=None, help="training env steps (default: the tuned budget)"
-    )
+    p.add_argument("--timesteps", type=int, default=None, help="training env steps (default: the tuned budget)")
     p.add_argument("--seed", type=int, default=0, help="training seed (default 0)")
     p.add_argument("--eval-episodes", type=int, default=100, help="seeded evaluation episodes (default 100)")
     p.add_argument("--eval-seed", type=int, default=10_000, help="seed of the first evaluation episode")
@@ -50,9 +48,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         default=None,
         help=f"{FRISBEE} reward mode (default distance)",
     )
-    p.add_argument(
-        "--wind", choices=("none", "random"), default="none", help=f"{FRISBEE} wind (default none)"
-    )
+    p.add_argument("--wind", choices=("none", "random"), default="none", help=f"{FRISBEE} wind (default none)")
     p.add_argument("--n-envs", type=int, default=None, help="parallel envs for training (default: tuned)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.add_argument("--save", default=None, help="save the trained SB3 model to this path")
@@ -86,9 +82,7 @@ def env_kwargs(args: argparse.Namespace) -> dict[str, Any]:
     return kw
 
 
-def make_agent(
-    name: str, args: argparse.Namespace, kwargs: dict[str, Any], progress: bool
-) -> tuple[Any, float]:
+def make_agent(name: str, args: argparse.Namespace, kwargs: dict[str, Any], progress: bool) -> tuple[Any, float]:
     """The agent for ``name`` and the seconds spent training or preparing it."""
     import gymnasium as gym
 
@@ -129,7 +123,18 @@ def make_agent(
         return RandomAgent(cfg.action_space(), seed=args.seed), 0.0
     if name == "handcrafted":
         return HandcraftedThrow(cfg), 0.0
-    return OracleAgent(cfg, seed=args.seed, show_progress=progress), 0.0
+    from agents.sb3 import FRISBEE_TRAIN_TOLERANCES
+
+    # one search per distinct observation: distance mode without wind has one, target mode one per episode
+    size = (
+        dict(population=256, iterations=10)
+        if not cfg.has_target and not cfg.has_wind
+        else dict(population=128, iterations=6)
+    )
+    oracle = OracleAgent(
+        cfg, seed=args.seed, show_progress=progress, search_tolerances=FRISBEE_TRAIN_TOLERANCES, **size
+    )
+    return oracle, 0.0
 
 
 def run(argv: list[str] | None = None) -> dict[str, Any]:
@@ -177,9 +182,7 @@ def format_table(out: dict[str, Any]) -> str:
     rows = out["rows"]
     oracle = rows.get("oracle", {}).get("mean_reward")
     extra = [
-        k
-        for k in ("landing_x", "hit", "miss_distance", "flight_time")
-        if k in next(iter(rows.values()))["env_means"]
+        k for k in ("landing_x", "hit", "miss_distance", "flight_time") if k in next(iter(rows.values()))["env_means"]
     ]
     head = f"{'agent':<12} {'mean reward':>12} {'+- std':>8}"
     head += f" {'% oracle':>9}" if oracle else ""

@@ -16,6 +16,7 @@ All three have Stable-Baselines3's ``predict(obs, state=None, episode_start=None
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -112,6 +113,8 @@ class OracleAgent:
         elite_frac: share of the population that sets the next mean and spread.
         seed: of the search's own generator (the search is deterministic given it).
         show_progress: a tqdm bar over the iterations.
+        search_tolerances: e.g. ``dict(rtol=1e-5, atol=1e-6)`` to search with a cheaper integrator; the
+            chosen actions are then paid by the env at its own tolerances.
     Observations already searched are cached (a distance-mode env without wind has one observation).
     """
 
@@ -123,8 +126,11 @@ class OracleAgent:
         elite_frac: float = 0.1,
         seed: int = 0,
         show_progress: bool = False,
+        search_tolerances: dict[str, float] | None = None,
     ) -> None:
         self.config = _config(env)
+        # the search may fly with looser integrator tolerances than the env (rtol/atol); None: the env's own
+        self.search_config = dataclasses.replace(self.config, **search_tolerances) if search_tolerances else self.config
         self.population = int(population)
         self.iterations = int(iterations)
         self.n_elite = max(2, int(round(elite_frac * self.population)))
@@ -135,7 +141,7 @@ class OracleAgent:
 
     def _score(self, actions: np.ndarray, targets: np.ndarray, winds: np.ndarray) -> np.ndarray:
         """Noise-free rewards (n, p) of actions (n, p, 5) for n observations."""
-        cfg = self.config
+        cfg = self.search_config
         n, p, _ = actions.shape
         actions[:] = actions.astype(np.float32)  # score exactly the float32 actions predict() hands out
         release = cfg.action_to_release(actions.reshape(-1, 5))
@@ -177,9 +183,7 @@ class OracleAgent:
         o, single = _batch(obs, self.config.obs_dim)
         o32 = o.astype(np.float32)
         keys = [row.tobytes() for row in o32]
-        todo = sorted(
-            {k: i for i, k in enumerate(keys) if k not in self._cache}.items(), key=lambda kv: kv[1]
-        )
+        todo = sorted({k: i for i, k in enumerate(keys) if k not in self._cache}.items(), key=lambda kv: kv[1])
         if todo:
             idx = np.array([i for _, i in todo])
             targets, winds = decode_observation(self.config, o[idx])

@@ -46,7 +46,11 @@ SAC_FRISBEE = dict(
     policy_kwargs=dict(net_arch=[64, 64]),
 )
 N_ENVS = {"ppo": 64, "sac": 16}
-DEFAULT_TIMESTEPS = {"ppo": 150_000, "sac": 40_000}
+# Training flies FrisbeeThrow with a looser integrator tolerance than the env's default (landing points
+# within ~5 mm of it over random releases, 2-3x fewer right-hand-side evaluations); evaluation always
+# runs the env as configured (flight-core defaults unless the caller sets rtol/atol).
+FRISBEE_TRAIN_TOLERANCES = dict(rtol=1e-5, atol=1e-6)
+DEFAULT_TIMESTEPS = {"ppo": 40_000, "sac": 40_000}
 
 
 def hyperparameters(algo: str, env_id: str) -> dict[str, Any]:
@@ -139,15 +143,16 @@ def train(
     hp = hyperparameters(algo, env_id)
     hp.update(hyperparams or {})
     n = int(n_envs if n_envs is not None else N_ENVS[algo])
+    env_kwargs = dict(env_kwargs or {})
+    if is_frisbee(env_id) and "rtol" not in env_kwargs and "atol" not in env_kwargs:
+        env_kwargs.update(FRISBEE_TRAIN_TOLERANCES)
     venv = make_train_env(env_id, n, seed, env_kwargs)
     cls = PPO if algo == "ppo" else SAC
     if algo == "ppo" and "batch_size" in hp:
         hp["batch_size"] = min(hp["batch_size"], hp.get("n_steps", 2048) * n)
     model = cls("MlpPolicy", venv, seed=seed, verbose=0, tensorboard_log=tensorboard_log, device="cpu", **hp)
     callbacks = [TqdmCallback(timesteps, desc=f"{algo.upper()} {env_id.split(':')[-1]}")] if progress else []
-    model.learn(
-        total_timesteps=timesteps, callback=callbacks, tb_log_name=f"{algo}_{env_id.split(':')[-1]}_s{seed}"
-    )
+    model.learn(total_timesteps=timesteps, callback=callbacks, tb_log_name=f"{algo}_{env_id.split(':')[-1]}_s{seed}")
     return model
 
 
