@@ -8,6 +8,7 @@ output, not taken as the last step. A single flight is the batch with N = 1.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import lru_cache
 from typing import Literal
 
 import numpy as np
@@ -34,8 +35,12 @@ def param_matrix(model: AeroModel | str = "potts-crowther", disc: Disc | None = 
                  n: int = 1) -> np.ndarray:
     """The (n, N_PARAMS) parameter rows the kernels read (columns :data:`PARAM_INDEX`)."""
     model = get_model(model) if isinstance(model, str) else model
-    disc = disc or Disc()
-    air = air or Air()
+    return np.tile(_param_row(model, disc or _default_disc(), air or _default_air()), (int(n), 1))
+
+
+@lru_cache(maxsize=64)
+def _param_row(model: AeroModel, disc: Disc, air: Air) -> np.ndarray:
+    """One validated, read-only parameter row (the values are immutable, so it is cached)."""
     row = np.zeros(N_PARAMS)
     for k, v in model.coefficients().items():
         row[PARAM_INDEX[k]] = v
@@ -49,11 +54,28 @@ def param_matrix(model: AeroModel | str = "potts-crowther", disc: Disc | None = 
     row[PARAM_INDEX["wind_x"]: PARAM_INDEX["wind_z"] + 1] = air.wind
     start = PARAM_INDEX["x_D_1"]
     row[start: start + len(model.extra)] = model.extra
-    return np.tile(row, (int(n), 1))
+    _check_params(row[None, :], 1)
+    row.setflags(write=False)
+    return row
+
+
+@lru_cache(maxsize=1)
+def _default_disc() -> Disc:
+    return Disc()
+
+
+@lru_cache(maxsize=1)
+def _default_air() -> Air:
+    return Air()
+
+
+@lru_cache(maxsize=16)
+def _preset(name: str) -> AeroModel:
+    return get_model(name)
 
 
 def _as_model(model: AeroModel | str) -> AeroModel:
-    return get_model(model) if isinstance(model, str) else model
+    return _preset(model) if isinstance(model, str) else model
 
 
 def _check_params(P: np.ndarray, n: int) -> np.ndarray:
@@ -74,18 +96,18 @@ def _check_params(P: np.ndarray, n: int) -> np.ndarray:
 
 
 def _check_initial(Y0: np.ndarray, ground: bool) -> np.ndarray:
-    Y0 = np.ascontiguousarray(np.atleast_2d(np.asarray(Y0, dtype=float)))
+    Y0 = np.array(Y0, dtype=float, ndmin=2, order="C")  # a private copy
     if Y0.ndim != 2 or Y0.shape[1] != 13:
         raise ValueError(f"initial states must have shape (N, 13), got {Y0.shape}")
-    if not np.all(np.isfinite(Y0)):
-        i = int(np.argwhere(~np.all(np.isfinite(Y0), axis=1))[0, 0])
+    finite = np.isfinite(Y0)
+    if not finite.all():
+        i = int(np.argwhere(~finite.all(axis=1))[0, 0])
         raise ValueError(f"initial state {i} contains NaN or inf")
-    qn = np.linalg.norm(Y0[:, 6:10], axis=1)
-    if np.any(qn < 1e-9):
+    qn = np.sqrt(np.einsum("ij,ij->i", Y0[:, 6:10], Y0[:, 6:10]))
+    if (qn < 1e-9).any():
         raise ValueError("initial quaternion has zero norm")
-    Y0 = Y0.copy()
     Y0[:, 6:10] /= qn[:, None]
-    if ground and np.any(Y0[:, 2] < 0):
+    if ground and (Y0[:, 2] < 0).any():
         i = int(np.argmax(Y0[:, 2] < 0))
         raise ValueError(f"initial state {i} starts below the ground (z = {Y0[i, 2]:.3g} m); use ground=False")
     return Y0
@@ -166,7 +188,9 @@ def simulate_batch(
     model = _as_model(model)
     Y0 = _check_initial(initial, ground)
     n = Y0.shape[0]
-    if params is None:
+    if params is None and wind is None:
+        P = _param_row(model, disc or _default_disc(), air or _default_air())[None, :].copy()  # writable
+    elif params is None:
         P = param_matrix(model, disc, air)
         if wind is not None:
             w = np.asarray(wind, dtype=float)
@@ -175,9 +199,9 @@ def simulate_batch(
             if w.ndim == 2 and n > 1:
                 P = np.repeat(P, n, axis=0)
             P[:, PARAM_INDEX["wind_x"]: PARAM_INDEX["wind_z"] + 1] = w
+        P = _check_params(P, n)
     else:
-        P = params
-    P = _check_params(P, n)
+        P = _check_params(params, n)
     te, order = _check_t_eval(t_eval, n)
     t_end = float(t_end)
     if not np.isfinite(t_end) or t_end <= 0:
