@@ -1,0 +1,143 @@
+"""The hand-crafted throw for ``ArmThrow-v0``: measured joint keypoints tracked by computed torque.
+
+The reference trajectories (:func:`frisbee_gym.arm.kinematics.joint_profile`) meet Table 4-3 of
+Hummel (2003) at release (angles and rates) and pass through the extremes the text places in the
+acceleration phase. Each step the policy asks the model's inverse dynamics for the torques that give
+
+    q'' = q''_ref + kp (q_ref - q) + kd (q'_ref - q')
+
+(computed torque, Sec. 4.3 run the other way), scales them by the env's torque limits and releases at
+t = 0 (the measured release). Like an SB3 policy: ``predict(obs) -> (action, None)``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from frisbee_gym.arm.model import inverse_dynamics
+
+
+class ArmHandcrafted:
+    """Computed-torque tracking of the measured throw, released at ``release_time`` (default 0 s).
+
+    Args:
+        env: an ``ArmThrow-v0`` env (wrapped or not); its torso profile, reference, step and limits are used.
+        kp, kd: feedback gains (1/s^2, 1/s) on the joint errors; 900 and 60 give a critically damped
+            30 rad/s error dynamics, well inside the 200 Hz control rate.
+        release_time: release at the first step whose start time is >= this (s).
+    """
+
+    def __init__(self, env: Any, kp: float = 900.0, kd: float = 60.0, release_time: float = 0.0) -> None:
+        base = env.unwrapped
+        self.env = base
+        self.kp = float(kp)
+        self.kd = float(kd)
+        self.release_time = float(release_time)
+        self.last_torque = np.zeros(6)
+        self.last_unclipped = np.zeros(6)
+
+    def torque(self, t: float, q: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Joint torques (N m) of the computed-torque law at time t (reference at the step's middle)."""
+        base = self.env
+        tm = t + 0.5 * base.dt
+        ref = base.reference(tm)
+        qd = ref[:, 0] - ref[:, 1] * 0.5 * base.dt  # the reference at t, to first order
+        acc = ref[:, 2] + self.kp * (qd - q) + self.kd * (ref[:, 1] - u)
+        return inverse_dynamics(q, u, acc, base._torso(tm).copy())
+
+    def predict(
+        self, obs: np.ndarray, state: Any = None, episode_start: Any = None, deterministic: bool = True
+    ) -> tuple[np.ndarray, None]:
+        obs = np.asarray(obs, dtype=float)
+        single = obs.ndim == 1
+        batch = obs.reshape(1, -1) if single else obs
+        actions = np.zeros((len(batch), 7), dtype=np.float32)
+        for k, o in enumerate(batch):
+            t = float(o[12])
+            if t >= self.release_time - 1e-6:
+                actions[k, 6] = 1.0
+                continue
+            tau = self.torque(t, o[0:6], o[6:12])
+            self.last_unclipped = tau
+            a = np.clip(tau / self.env.torque_limits, -1.0, 1.0)
+            self.last_torque = a * self.env.torque_limits
+            actions[k, :6] = a
+            actions[k, 6] = -1.0
+        return (actions[0] if single else actions), None
+
+
+def report(seed: int = 0) -> dict[str, Any]:
+    """Run the hand-crafted throw once and collect what Sec. 4.4 reports (torques, power, work, release)."""
+    import gymnasium as gym
+
+    import frisbee_gym  # noqa: F401
+    from frisbee_gym.arm.model import joint_rates
+
+    env = gym.make("ArmThrow-v0")
+    base = env.unwrapped
+    pol = ArmHandcrafted(env)
+    obs, _ = env.reset(seed=seed)
+    ts, taus, powers, clipped = [], [], [], 0
+    info: dict[str, Any] = {}
+    for _ in range(base.max_steps + 1):
+        a, _ = pol.predict(obs)
+        if a[6] <= 0:
+            tau = a[:6] * base.torque_limits
+            clipped += int(np.any(np.abs(pol.last_unclipped) > base.torque_limits))
+            ts.append(base._t)
+            taus.append(tau)
+            powers.append(tau * joint_rates(base._y[:6], base._y[6:12]))
+        obs, r, term, trunc, info = env.step(a)
+        if term or trunc:
+            break
+    taus_a = np.array(taus)
+    pw = np.array(powers)
+    k = int(np.argmax(pw[:, 0]))
+    return dict(
+        info=info, reward=r, t=np.array(ts), tau=taus_a, power=pw, steps_clipped=clipped,
+        peak_torque=taus_a[np.argmax(np.abs(taus_a), axis=0), range(6)],
+        torque_at_release=taus_a[-1], power_at_release=pw[-1],
+        peak_hadd_power=(float(pw[k, 0]), float(ts[k])),
+        work_per_joint=pw.sum(axis=0) * base.dt,
+    )
+
+
+def main() -> None:
+    """``python -m agents.arm``: the hand-crafted throw against the thesis's Sec. 4.4 numbers."""
+    from frisbee_gym.arm import kinematics as K
+
+    rep = report()
+    i = rep["info"]
+    rows = [
+        ("release speed (m/s)", i["release_speed"], "12.7 +- 0.92"),
+        ("release spin (rad/s)", i["release_spin"], "46.5 +- 3.7"),
+        ("angle of attack alpha (deg)", i["release_alpha"], "0 - 15"),
+        ("pitch / roll (deg)", f"{i['release_pitch']:.1f} / {i['release_roll']:.1f}", "-"),
+        ("release height (m)", i["release_height"], "-"),
+        ("wobble rate (rad/s)", i["release_wobble"], "-"),
+        ("disc KE total (J)", i["release_kinetic_energy"], f"{K.DISC_KE}"),
+        ("  translational / rotational (J)", f"{i['release_kinetic_energy_translational']:.2f} / "
+         f"{i['release_kinetic_energy_rotational']:.2f}", "14.3 / 2.5"),
+        ("joint work at release (J)", i["work"], "35 (also 34)"),
+        ("distance downrange (m)", i["landing_x"], "-"),
+    ]
+    names = ("horiz. adduction", "adduction", "ext. rotation", "elbow flexion", "pronation", "wrist flexion")
+    print(f"{'quantity':34s} {'hand-crafted':>14s}   thesis (Sec. 4.4)")
+    for name, val, ref in rows:
+        v = f"{val:14.2f}" if isinstance(val, float) else f"{val:>14s}"
+        print(f"{name:34s} {v}   {ref}")
+    thesis_peak = {"horiz. adduction": "34", "adduction": "36", "ext. rotation": "-12", "wrist flexion": "1",
+                   "elbow flexion": "+12 at release"}
+    print(f"\n{'joint':18s} {'peak torque':>12s} {'at release':>11s} {'power@rel':>10s} {'work':>7s}  thesis")
+    for k, n in enumerate(names):
+        print(f"{n:18s} {rep['peak_torque'][k]:12.1f} {rep['torque_at_release'][k]:11.1f} "
+              f"{rep['power_at_release'][k]:10.1f} {rep['work_per_joint'][k]:7.2f}  {thesis_peak.get(n, '-')}")
+    p, t = rep["peak_hadd_power"]
+    print(f"\npeak horizontal-adduction power {p:.0f} W at t = {t:+.3f} s (thesis: 312 W at -0.04 s, 115 W "
+          f"at release); steps with a clipped torque: {rep['steps_clipped']}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,333 @@
+"""``ArmThrow-v0``: drive the six-DOF throwing arm of Hummel (2003) Ch. 4 with joint torques, then release.
+
+The arm model (torso, clavicle, scapula, humerus, ulna, radius, hand + disc; App. C ``throw10.al``) is
+in :mod:`frisbee_gym.arm`; the released disc flies with :func:`frisbee_gym.physics.simulate`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from frisbee_gym.arm.kinematics import acceleration_start, joint_profile, torso_profile, torso_state
+from frisbee_gym.arm.model import DISC_PARAMS, hand_state, joint_rates, rk4
+from frisbee_gym.arm.params import STANCE_DEG
+from frisbee_gym.arm.release import hand_to_flight
+
+DEG = math.pi / 180.0
+# Per-joint torque limits, N m: the thesis's peaks (Sec. 4.4.3: 34 horizontal adduction, 36 adduction,
+# -12 rotation, 1 wrist; elbow +12 at release) with headroom, and what the hand-crafted computed-torque
+# throw needs in this model (docs/arm.md): horizontal adduction, adduction, external rotation, elbow,
+# pronation, wrist.
+TORQUE_LIMITS = (80.0, 80.0, 30.0, 40.0, 10.0, 10.0)
+# Anatomical ranges (deg), in the thesis's angle conventions (Table 4-1): horizontal adduction,
+# adduction (90 = arm at the side; the Euler angles are singular there), external rotation, elbow
+# flexion (negative = hyperextension), pronation (thesis zero), wrist flexion.
+JOINT_RANGES_DEG = ((-60.0, 140.0), (-40.0, 80.0), (-60.0, 90.0), (0.0, 150.0), (0.0, 180.0), (-70.0, 80.0))
+OBS_NAMES = (
+    [f"q{i}" for i in range(7, 13)]
+    + [f"u{i}" for i in range(7, 13)]
+    + ["t", "phi1", "phi2", "phi3", "phi1_rate", "phi2_rate", "phi3_rate"]
+    + ["disc_vx", "disc_vy", "disc_vz", "hand_wx", "hand_wy", "hand_wz", "disc_spin"]
+    + ["target_x", "target_y"]
+)
+_OBS_HIGH = np.array(
+    [2 * math.pi] * 6 + [100.0] * 6 + [1.0] + [math.pi] * 3 + [20.0] * 3 + [60.0] * 3 + [200.0] * 4 + [1.0] * 2,
+    dtype=np.float32,
+)
+
+
+class ArmThrowEnv(gym.Env):
+    """Throw a disc backhand with a seven-segment arm driven by joint torques.
+
+    The torso moves by a fixed, measured-like profile (Table 4-3 of the thesis); the agent drives the
+    six arm joints (shoulder 3, elbow, forearm pronation, wrist) and chooses when to let the disc go.
+    The episode covers the acceleration phase of the throw, from the torso's maximum left twist
+    (t = -0.37 s, release of the measured throws at t = 0) until release.
+
+    ## Action Space
+    ``Box(-1, 1, (7,), float32)``. ``a[0:6]`` are joint torques as fractions of ``torque_limits``
+    (default 80, 80, 30, 40, 10, 10 N m): shoulder horizontal adduction (about the humerus z axis),
+    adduction (y), external rotation (x), elbow flexion, pronation, wrist flexion (App. C's HMAG3, HMAG2,
+    HMAG1, EMAG3, EMAG1, WMAG3), held for one control step. ``a[6] > 0`` releases the disc at the start
+    of the step (its torques are then unused). Out-of-range actions are clipped to [-1, 1].
+
+    ## Observation Space
+    ``Box(-high, high, (28,), float32)``, values clipped into the box:
+
+    | idx | observation | unit |
+    |-----|-------------|------|
+    | 0-5 | joint angles theta7..theta12 | rad |
+    | 6-11 | joint rates | rad/s |
+    | 12 | time, release of the measured throws at 0 | s |
+    | 13-15 | torso angles phi1 (twist), phi2 (lateral bend), phi3 (extension) | rad |
+    | 16-18 | their rates | rad/s |
+    | 19-21 | disc centre velocity, thesis N axes (x_N, y left, z up) | m/s |
+    | 22-24 | hand (= disc) angular velocity, N axes | rad/s |
+    | 25 | disc spin, rate about the disc axis, positive clockwise from above | rad/s |
+    | 26-27 | target (x - 30) / 15, y / 8 in ``reward="target"``, else 0 | - |
+
+    ## Rewards
+    Per step: ``reward_effort = -effort_weight * dt * sum(a[0:6]^2)`` and
+    ``reward_limits = -limit_weight * dt * sum(excess)``, excess = how far (rad) each joint is outside
+    ``JOINT_RANGES_DEG``. At release, ``reward="distance"``: ``reward_distance`` = downrange x of the
+    landing point (m, from below the release point, the flight core's convention); ``reward="target"``:
+    ``reward_miss = -miss_weight * miss`` (horizontal distance of the landing point from the target, m)
+    and ``reward_hit = hit_bonus`` when ``miss <= hit_radius``. On failure (no release by ``t_max``, elbow
+    hyperextension beyond ``hyperextension_deg``, or a joint beyond its range by more than
+    ``range_tolerance_deg``): ``reward_fail = -fail_penalty``. The ``reward_*`` parts in ``info`` sum to
+    the reward exactly; all are finite.
+
+    ## Starting State
+    The torso profile is fixed. The joint angles and rates start at the hand-crafted reference throw's
+    values at ``t0`` (the measured keypoints, :func:`frisbee_gym.arm.kinematics.joint_profile`) plus
+    uniform noise of +-``start_noise_deg`` deg and +-``start_rate_noise`` rad/s, drawn from the env's
+    ``np_random``. In target mode the target is drawn uniformly from ``target_x_range`` x ``target_y_range``.
+
+    ## Episode End
+    Terminated at release (the disc is flown to landing, ``info`` has the release and the flight) or on
+    a failure (above). ``t_max`` (default 0.15 s after the measured release) bounds the episode to
+    ``(t_max - t0) / dt`` steps (104 with the defaults); there is no truncation.
+
+    ## Arguments
+    ``gym.make("frisbee_gym:ArmThrow-v0", render_mode=None, dt=0.005, n_substeps=2,
+    torque_limits=TORQUE_LIMITS, joint_ranges_deg=JOINT_RANGES_DEG, t_max=0.15, start_noise_deg=2.0,
+    start_rate_noise=0.05, effort_weight=1.0, limit_weight=50.0, fail_penalty=10.0,
+    hyperextension_deg=5.0, range_tolerance_deg=20.0, reward="distance", target_x_range=(15, 45),
+    target_y_range=(-8, 8), miss_weight=1.0, hit_radius=2.0, hit_bonus=10.0, model="potts-crowther",
+    torso_speed=1.0, ij_height=1.40, flight_t_end=15.0, stance_deg=62.35)``. ``stance_deg`` turns the
+    thrower about the vertical (anticlockwise from above) from the thesis's N frame: with the default the
+    measured release (Table 4-3) flies downrange (see ``docs/arm.md``).
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
+
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        dt: float = 0.005,
+        n_substeps: int = 2,
+        torque_limits: tuple[float, ...] = TORQUE_LIMITS,
+        joint_ranges_deg: tuple[tuple[float, float], ...] = JOINT_RANGES_DEG,
+        t_max: float = 0.15,
+        start_noise_deg: float = 2.0,
+        start_rate_noise: float = 0.05,
+        effort_weight: float = 1.0,
+        limit_weight: float = 50.0,
+        fail_penalty: float = 10.0,
+        hyperextension_deg: float = 5.0,
+        range_tolerance_deg: float = 20.0,
+        reward: str = "distance",
+        target_x_range: tuple[float, float] = (15.0, 45.0),
+        target_y_range: tuple[float, float] = (-8.0, 8.0),
+        miss_weight: float = 1.0,
+        hit_radius: float = 2.0,
+        hit_bonus: float = 10.0,
+        model: str = "potts-crowther",
+        torso_speed: float = 1.0,
+        ij_height: float = 1.40,
+        flight_t_end: float = 15.0,
+        stance_deg: float = STANCE_DEG,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if reward not in ("distance", "target"):
+            raise ValueError(f"reward must be 'distance' or 'target', got {reward!r}")
+        if not (0 < dt <= 0.005):
+            raise ValueError(f"dt must be in (0, 0.005] s (control step <= 5 ms), got {dt!r}")
+        if int(n_substeps) < 1:
+            raise ValueError(f"n_substeps must be >= 1, got {n_substeps!r}")
+        lim = np.asarray(torque_limits, dtype=float)
+        if lim.shape != (6,) or not np.all(np.isfinite(lim)) or np.any(lim <= 0):
+            raise ValueError(f"torque_limits must be 6 finite positive numbers, got {torque_limits!r}")
+        rng = np.asarray(joint_ranges_deg, dtype=float)
+        if rng.shape != (6, 2) or not np.all(np.isfinite(rng)) or np.any(rng[:, 0] >= rng[:, 1]):
+            raise ValueError(f"joint_ranges_deg must be 6 (low, high) pairs, got {joint_ranges_deg!r}")
+        for name, v in (("t_max", t_max), ("start_noise_deg", start_noise_deg),
+                        ("start_rate_noise", start_rate_noise), ("effort_weight", effort_weight),
+                        ("limit_weight", limit_weight), ("fail_penalty", fail_penalty),
+                        ("hyperextension_deg", hyperextension_deg),
+                        ("range_tolerance_deg", range_tolerance_deg), ("miss_weight", miss_weight),
+                        ("hit_radius", hit_radius), ("hit_bonus", hit_bonus), ("flight_t_end", flight_t_end)):
+            if not math.isfinite(float(v)) or float(v) < 0:
+                raise ValueError(f"{name} must be finite and >= 0, got {v!r}")
+        self.render_mode = render_mode
+        self.dt = float(dt)
+        self.n_substeps = int(n_substeps)
+        self.torque_limits = lim
+        self.joint_ranges = rng * DEG
+        self.reward_mode = reward
+        self.target_x_range = tuple(float(v) for v in target_x_range)
+        self.target_y_range = tuple(float(v) for v in target_y_range)
+        self.miss_weight = float(miss_weight)
+        self.hit_radius = float(hit_radius)
+        self.hit_bonus = float(hit_bonus)
+        self.effort_weight = float(effort_weight)
+        self.limit_weight = float(limit_weight)
+        self.fail_penalty = float(fail_penalty)
+        self.hyperextension = float(hyperextension_deg) * DEG
+        self.range_tolerance = float(range_tolerance_deg) * DEG
+        self.start_noise = float(start_noise_deg) * DEG
+        self.start_rate_noise = float(start_rate_noise)
+        self.model = model
+        if not math.isfinite(float(stance_deg)):
+            raise ValueError(f"stance_deg must be finite, got {stance_deg!r}")
+        self.stance_deg = float(stance_deg)
+        self.flight_t_end = float(flight_t_end)
+        self.torso = torso_profile(ij_height=ij_height, torso_speed=torso_speed)
+        self.reference = joint_profile()
+        t_a = acceleration_start()
+        self.t0 = -math.floor(-t_a / self.dt + 1e-9) * self.dt  # first grid time >= t_a, t = 0 on the grid
+        self.t_max = float(t_max)
+        self.max_steps = int(round((self.t_max - self.t0) / self.dt))
+        self.action_space = spaces.Box(-1.0, 1.0, (7,), np.float32)
+        self.observation_space = spaces.Box(-_OBS_HIGH, _OBS_HIGH, dtype=np.float32)
+        self._y = np.zeros(13)
+        self._t = self.t0
+        self._steps = 0
+        self._target = np.zeros(2)
+        self._tor = np.zeros(18)
+        self._buf = np.zeros((6, 3))
+        self._last_hand = None
+        from frisbee_gym.arm.params import grip_axes
+
+        self._grip_normal = np.array(grip_axes())[:, 2]
+        self._flight = None
+
+    # --- helpers ---------------------------------------------------------------------------------
+    def _torso(self, t: float) -> np.ndarray:
+        torso_state(t, self.torso.x, self.torso.c, self.torso.n, self._buf, self._tor)
+        return self._tor
+
+    def _obs(self) -> np.ndarray:
+        tor = self._torso(self._t)
+        q = self._y[:6]
+        u = self._y[6:12]
+        hand = hand_state(q, u, tor)
+        self._last_hand = hand
+        spin = float(hand.omega @ -(hand.R @ self._grip_normal))
+        pr = self.torso(self._t)[:3, 1]
+        tgt = np.zeros(2)
+        if self.reward_mode == "target":
+            tgt = np.array([(self._target[0] - 30.0) / 15.0, self._target[1] / 8.0])
+        obs = np.concatenate([q, u, [self._t], tor[0:3], pr, hand.velocity, hand.omega, [spin], tgt])
+        obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
+        return np.clip(obs, -_OBS_HIGH, _OBS_HIGH).astype(np.float32)
+
+    def _excess(self, q: np.ndarray) -> np.ndarray:
+        lo = self.joint_ranges[:, 0]
+        hi = self.joint_ranges[:, 1]
+        return np.maximum(lo - q, 0.0) + np.maximum(q - hi, 0.0)
+
+    # --- gym API ---------------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+        super().reset(seed=seed)
+        ref = self.reference(self.t0)
+        q = ref[:, 0] + self.np_random.uniform(-self.start_noise, self.start_noise, 6)
+        u = ref[:, 1] + self.np_random.uniform(-self.start_rate_noise, self.start_rate_noise, 6)
+        if self.reward_mode == "target":
+            ux, uy = self.np_random.uniform(0.0, 1.0, 2)
+            self._target = np.array([
+                self.target_x_range[0] + ux * (self.target_x_range[1] - self.target_x_range[0]),
+                self.target_y_range[0] + uy * (self.target_y_range[1] - self.target_y_range[0]),
+            ])
+        self._y = np.concatenate([q, u, [0.0]])
+        self._t = self.t0
+        self._steps = 0
+        self._flight = None
+        return self._obs(), {"t": self._t}
+
+    def reward_keys(self) -> tuple[str, ...]:
+        flight = ("reward_miss", "reward_hit") if self.reward_mode == "target" else ("reward_distance",)
+        return ("reward_effort", "reward_limits", *flight, "reward_fail")
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
+        a = np.asarray(action, dtype=float).reshape(-1)
+        if a.shape != (7,):
+            raise ValueError(f"action must have 7 numbers, got shape {np.shape(action)}")
+        a = np.clip(np.nan_to_num(a, nan=0.0), -1.0, 1.0)  # NaN -> 0 (no torque, no release)
+        parts = {k: 0.0 for k in self.reward_keys()}
+        info: dict[str, Any] = {}
+        terminated = False
+        if a[6] > 0.0:
+            terminated = True
+            info.update(self._release(parts))
+        else:
+            tau = a[:6] * self.torque_limits
+            y = rk4(self._y, self._t, self.dt, self.n_substeps, tau, DISC_PARAMS, self.torso.x, self.torso.c,
+                    self.torso.n)
+            self._steps += 1
+            self._t = self.t0 + self._steps * self.dt
+            failure = None
+            if not np.all(np.isfinite(y)):
+                failure = "non-finite arm state"
+                y = self._y
+            self._y = y
+            q = y[:6]
+            parts["reward_effort"] = -self.effort_weight * self.dt * float(a[:6] @ a[:6])
+            excess = self._excess(q)
+            parts["reward_limits"] = -self.limit_weight * self.dt * float(excess.sum())
+            if failure is None:
+                if q[3] < -self.hyperextension:
+                    failure = "elbow hyperextension"
+                elif np.any(excess > self.range_tolerance):
+                    failure = "joint out of range"
+                elif self._steps >= self.max_steps:
+                    failure = "no release by t_max"
+            if failure is not None:
+                terminated = True
+                parts["reward_fail"] = -self.fail_penalty
+                info["failure"] = failure
+        obs = self._obs()
+        reward = 0.0
+        for v in parts.values():
+            reward += v
+        info.update(parts)
+        info.update(t=self._t, work=float(self._y[12]))
+        info["joint_power"] = float(np.dot(a[:6] * self.torque_limits,
+                                           joint_rates(self._y[:6], self._y[6:12])))
+        return obs, float(reward), terminated, False, info
+
+    def _release(self, parts: dict[str, float]) -> dict[str, Any]:
+        from frisbee_gym.physics import simulate
+
+        tor = self._torso(self._t)
+        hand = hand_state(self._y[:6], self._y[6:12], tor)
+        info: dict[str, Any] = {"released": True, "release_t": self._t}
+        try:
+            y13, summ = hand_to_flight(hand, stance_deg=self.stance_deg)
+            res = simulate(y13, model=self.model, t_end=self.flight_t_end)
+            landing = np.asarray(res.landing_position, dtype=float)
+            if not (res.landed and np.all(np.isfinite(landing))):
+                raise ValueError("the flight did not land")
+        except (ValueError, FloatingPointError) as err:
+            parts["reward_fail"] = -self.fail_penalty
+            info["failure"] = f"release: {err}"
+            return info
+        self._flight = res
+        info.update({f"release_{k}": v for k, v in summ.as_dict().items()})
+        info.update(landing_x=float(landing[0]), landing_y=float(landing[1]),
+                    flight_time=float(res.flight_time_s))
+        if self.reward_mode == "target":
+            miss = float(math.hypot(landing[0] - self._target[0], landing[1] - self._target[1]))
+            parts["reward_miss"] = -self.miss_weight * miss
+            parts["reward_hit"] = self.hit_bonus if miss <= self.hit_radius else 0.0
+            info.update(target_x=float(self._target[0]), target_y=float(self._target[1]), miss_distance=miss)
+        else:
+            parts["reward_distance"] = float(landing[0])
+        return info
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode != "rgb_array":
+            return None
+        from frisbee_gym.arm.draw import arm_rgb
+
+        hand = hand_state(self._y[:6], self._y[6:12], self._torso(self._t))
+        return arm_rgb(hand, self._torso(self._t), t=self._t)
