@@ -19,6 +19,32 @@ import numpy as np
 from frisbee_gym.arm.model import inverse_dynamics
 
 
+# SB3 settings for ``train.py --env ArmThrow-v0`` (looked up by agents.sb3.hyperparameters). Episodes are
+# ~75 control steps with the reward at the end, so gamma is close to 1; torques start small.
+PPO_HYPERPARAMETERS = dict(
+    n_steps=512,
+    batch_size=1024,
+    n_epochs=10,
+    learning_rate=3e-4,
+    gamma=0.995,
+    gae_lambda=0.95,
+    clip_range=0.2,
+    ent_coef=0.0,
+    policy_kwargs=dict(net_arch=dict(pi=[128, 128], vf=[128, 128]), log_std_init=-1.0),
+)
+SAC_HYPERPARAMETERS = dict(
+    learning_rate=3e-4,
+    buffer_size=300_000,
+    learning_starts=2_000,
+    batch_size=256,
+    gamma=0.995,
+    tau=0.01,
+    train_freq=1,
+    gradient_steps=1,
+    policy_kwargs=dict(net_arch=[128, 128]),
+)
+
+
 class ArmHandcrafted:
     """Computed-torque tracking of the measured throw, released at ``release_time`` (default 0 s).
 
@@ -104,11 +130,35 @@ def report(seed: int = 0) -> dict[str, Any]:
     )
 
 
+def plot(rep: dict[str, Any], path: str) -> None:
+    """Torques and joint power of the hand-crafted throw over the acceleration phase (cf. Figs. 4-4, 4-5)."""
+    from frisbee_gym.envs.render import new_figure
+
+    fig = new_figure(900, 380, dpi=90)
+    names = ("horiz. adduction", "adduction", "ext. rotation", "elbow flexion", "pronation", "wrist flexion")
+    for k, (key, unit) in enumerate((("tau", "torque (N m)"), ("power", "power (W)"))):
+        ax = fig.add_subplot(1, 2, k + 1)
+        for j, n in enumerate(names):
+            ax.plot(rep["t"], rep[key][:, j], label=n)
+        ax.axvline(0.0, color="k", lw=0.8, ls=":")
+        ax.set_xlabel("t (s), release at 0")
+        ax.set_ylabel(unit)
+        ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.suptitle("ArmThrow-v0 hand-crafted throw: computed-torque tracking of Table 4-3")
+    fig.tight_layout()
+    fig.savefig(path)
+
+
 def main() -> None:
-    """``python -m agents.arm``: the hand-crafted throw against the thesis's Sec. 4.4 numbers."""
+    """``python -m agents.arm [PLOT.png]``: the hand-crafted throw against the thesis's Sec. 4.4 numbers."""
+    import sys
+
     from frisbee_gym.arm import kinematics as K
 
     rep = report()
+    if len(sys.argv) > 1:
+        plot(rep, sys.argv[1])
     i = rep["info"]
     rows = [
         ("release speed (m/s)", i["release_speed"], "12.7 +- 0.92"),
