@@ -18,7 +18,6 @@ import numpy as np
 
 from frisbee_gym.arm.model import inverse_dynamics
 
-
 # SB3 settings for ``train.py --env ArmThrow-v0`` (looked up by agents.sb3.hyperparameters). Episodes are
 # ~75 control steps with the reward at the end, so gamma is close to 1; torques start small.
 PPO_HYPERPARAMETERS = dict(

@@ -13,8 +13,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from frisbee_gym.arm.kinematics import acceleration_start, joint_profile, torso_profile, torso_state
 from frisbee_gym.arm import _generated_arm as gen
+from frisbee_gym.arm.kinematics import acceleration_start, joint_profile, torso_profile, torso_state
 from frisbee_gym.arm.model import DISC_PARAMS, hand_state, rk4, shoulder_map
 from frisbee_gym.arm.params import STANCE_DEG
 from frisbee_gym.arm.release import hand_to_flight
