@@ -162,7 +162,7 @@ def run(argv: list[str] | None = None) -> dict[str, Any]:
         algo=main,
         env_kwargs=kwargs,
         seed=args.seed,
-        timesteps=args.timesteps,
+        timesteps=effective_timesteps(main, args.timesteps),
         eval_seed=args.eval_seed,
         mean_reward=rows[main]["mean_reward"],
         std_reward=rows[main]["std_reward"],
@@ -176,6 +176,15 @@ def run(argv: list[str] | None = None) -> dict[str, Any]:
     else:
         print(format_table(out))
     return out
+
+
+def effective_timesteps(algo: str, timesteps: int | None) -> int | None:
+    """The training budget actually used (the tuned default when --timesteps is not given)."""
+    if algo not in ("ppo", "sac"):
+        return None
+    from agents.sb3 import DEFAULT_TIMESTEPS
+
+    return int(timesteps) if timesteps is not None else DEFAULT_TIMESTEPS[algo]
 
 
 def format_table(out: dict[str, Any]) -> str:
