@@ -1,0 +1,307 @@
+"""Residual diagnostics and effect selection: find what the declared model lacks, add it, refit.
+
+Diagnostics (:func:`diagnose`), per flight and per axis of the aerodynamic frame along the fitted
+trajectory (e_D = -v_rel/|v_rel|, e_L the lift direction, e_S = e_L x v_rel/|v_rel|, as the flight core
+defines them):
+
+* rms and mean of the projected residual;
+* whiteness: the Ljung-Box portmanteau statistic ``Q = n (n + 2) sum_k rho_k^2 / (n - k)`` over
+  ``h = min(20, n/5)`` lags of the residual sequence (observed samples in time order), chi^2_h under
+  white noise. The residual counts as white when every flight-axis p-value exceeds 0.01 / (number of
+  tests) (Bonferroni);
+* correlation with the signatures of candidate effects: the residual's projection onto the
+  sensitivity of the positions to each effect's parameters, after removing what the already-fitted
+  parameters can absorb. ``score = r' P r / sigma^2`` is the Lagrange-multiplier (score) statistic,
+  the chi^2 drop a linearised refit with the effect would give; ``correlation = sqrt(r' P r / r' r)``.
+
+Selection (:func:`identify`): each round refits every candidate effect (the library's named effects
+and the generic residual force, whose terms a forward selection on the linearised signatures picks,
+SINDy-style) and keeps the one that lowers the extended Bayesian information criterion
+
+    EBIC = n ln(SSR / n) + k ln n + 2 ln C,
+
+n the number of residuals, k the number of parameters, C the number of candidate models of that size
+considered (Chen & Chen 2008: guards against picking the best of many by chance). Rounds repeat until no
+candidate lowers it; the residual whiteness is reported before and after. On data the declared model
+explains to the noise, no candidate gains more than chance and nothing is added.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import stats
+
+from frisbee_gym.physics import PARAM_INDEX, normal_up
+
+from .data import FlightSet, flag_outliers, noise_sigma
+from .effects import LIBRARY, Effect, residual_effect, residual_library
+from .fit import FitResult, Problem, fit_flights, parse_fit
+
+AXES = ("drag", "lift", "side")
+
+
+def aero_axes(states: np.ndarray, params: np.ndarray) -> np.ndarray:
+    """Unit vectors (n, 3, 3) [e_D, e_L, e_S] along public states (n, 13) with parameter row(s) params."""
+    p = np.atleast_2d(params)
+    wind = p[:, [PARAM_INDEX["wind_x"], PARAM_INDEX["wind_y"], PARAM_INDEX["wind_z"]]]
+    v = states[:, 3:6] - wind
+    ev = v / np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-12)
+    n = normal_up(states)
+    el = n - np.sum(n * ev, axis=1, keepdims=True) * ev
+    el /= np.maximum(np.linalg.norm(el, axis=1, keepdims=True), 1e-12)
+    es = np.cross(el, ev)
+    return np.stack([-ev, el, es], axis=1)
+
+
+def ljung_box(x: np.ndarray, lags: int | None = None) -> tuple[float, float, int]:
+    """Ljung-Box Q, its chi^2 p-value and the number of lags, for the sequence x."""
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    n = len(x)
+    h = lags if lags is not None else max(1, min(20, n // 5))
+    if n < 10:
+        return 0.0, 1.0, h
+    x = x - x.mean()
+    d = float(x @ x)
+    if d <= 0:
+        return 0.0, 1.0, h
+    rho = np.array([float(x[k:] @ x[:-k]) / d for k in range(1, h + 1)])
+    q = n * (n + 2) * float(np.sum(rho ** 2 / (n - np.arange(1, h + 1))))
+    return q, float(stats.chi2.sf(q, h)), h
+
+
+@dataclass
+class Diagnostics:
+    per_flight: list[dict]  # one dict per flight: rms/mean/ljung-box p per axis
+    white: bool
+    min_p: float
+    p_threshold: float
+    signatures: dict[str, dict[str, float]] = field(default_factory=dict)  # effect -> score, correlation
+
+
+def diagnose(res: FitResult, data: FlightSet, *, sigma: float, alpha: float = 0.01) -> Diagnostics:
+    """Residual diagnostics of a fit (see the module docstring)."""
+    per, pvals = [], []
+    for i, f in enumerate(data.flights):
+        ok = np.all(np.isfinite(res.residuals[i]), axis=1)
+        r = res.residuals[i][ok]
+        axes = aero_axes(res.states[i][ok], res.params[i])
+        proj = np.einsum("nij,nj->ni", axes, r)
+        d = {"flight": f.name, "n": int(ok.sum()), "rms_m": float(np.sqrt(np.mean(np.sum(r ** 2, axis=1))))}
+        for k, ax in enumerate(AXES):
+            # winsorise at 4 sigma so that a stray outlier does not decide the whiteness test
+            x = np.clip(proj[:, k], -4 * sigma, 4 * sigma)
+            q, p, h = ljung_box(x)
+            d[ax] = {"rms_m": float(np.sqrt(np.mean(proj[:, k] ** 2))), "mean_m": float(np.mean(proj[:, k])),
+                     "ljung_box_q": q, "p_white": p, "lags": h}
+            pvals.append(p)
+        per.append(d)
+    thr = alpha / max(len(pvals), 1)
+    min_p = float(min(pvals)) if pvals else 1.0
+    return Diagnostics(per_flight=per, white=min_p > thr, min_p=min_p, p_threshold=thr)
+
+
+def signature_scores(prob: Problem, u: np.ndarray, candidates: dict[str, Effect], sigma: float
+                     ) -> tuple[dict[str, dict[str, float]], dict[str, np.ndarray], np.ndarray]:
+    """Score statistic and correlation of the residual with each candidate's signature.
+
+    Returns (scores, orthogonalised signature columns per column name, residual)."""
+    cols, typ, owner = [], [], []
+    for name, e in candidates.items():
+        for c, t in zip(e.columns, e.typical, strict=True):
+            cols.append(PARAM_INDEX[c])
+            typ.append(t)
+            owner.append((name, c))
+    r = prob.residual(u)
+    J = prob.jacobian(u, extra_cols=tuple(cols), extra_typ=tuple(typ))
+    Jf, Jc = J[:, : prob.n_u], J[:, prob.n_u:]
+    # remove what the fitted parameters can absorb
+    if Jf.shape[1]:
+        Qf, _ = np.linalg.qr(Jf / np.maximum(np.linalg.norm(Jf, axis=0), 1e-300))
+        Jc = Jc - Qf @ (Qf.T @ Jc)
+    by_col = {c: Jc[:, k] for k, (_, c) in enumerate(owner)}
+    rr = float(r @ r)
+    scores = {}
+    for name, e in candidates.items():
+        A = np.stack([by_col[c] for c in e.columns], axis=1)
+        coef, *_ = np.linalg.lstsq(A, r, rcond=1e-10)
+        expl = float(np.sum((A @ coef) ** 2))
+        scores[name] = {"score": expl / sigma ** 2, "correlation": math.sqrt(max(expl, 0.0) / max(rr, 1e-300))}
+    return scores, by_col, r
+
+
+def _forward_select(by_col: dict[str, np.ndarray], r: np.ndarray, columns: tuple[str, ...], n: int,
+                    sigma: float, max_terms: int = 4) -> list[str]:
+    """SINDy-like sparse selection: add the term with the largest chi^2 drop while the drop beats
+    the EBIC penalty ln n + 2 ln(number of remaining terms)."""
+    chosen: list[str] = []
+    remaining = list(columns)
+    resid = r.copy()
+    while remaining and len(chosen) < max_terms:
+        best, best_drop = None, 0.0
+        for c in remaining:
+            A = np.stack([by_col[x] for x in (*chosen, c)], axis=1)
+            coef, *_ = np.linalg.lstsq(A, r, rcond=1e-10)
+            drop = (float(r @ r) - float(np.sum((r - A @ coef) ** 2))) / sigma ** 2
+            prev = (float(r @ r) - float(resid @ resid)) / sigma ** 2
+            if drop - prev > best_drop:
+                best, best_drop = c, drop - prev
+        if best is None or best_drop < math.log(n) + 2 * math.log(len(remaining)):
+            break
+        chosen.append(best)
+        remaining.remove(best)
+        A = np.stack([by_col[x] for x in chosen], axis=1)
+        coef, *_ = np.linalg.lstsq(A, r, rcond=1e-10)
+        resid = r - A @ coef
+    return chosen
+
+
+def ebic(ssr: float, n: int, k: int, n_models: int = 1) -> float:
+    """Extended BIC of a Gaussian least-squares fit (see the module docstring)."""
+    return n * math.log(max(ssr, 1e-300) / n) + k * math.log(n) + 2.0 * math.log(max(n_models, 1))
+
+
+@dataclass
+class Identification:
+    """What :func:`identify` found."""
+
+    before: FitResult
+    after: FitResult
+    effects_added: list[str]
+    data: FlightSet
+    sigma_m: float
+    diagnostics_before: Diagnostics
+    diagnostics_after: Diagnostics
+    rounds: list[dict]
+    model: str
+    fit: tuple[str, ...]
+
+
+def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[str, ...] | None = None,
+             max_rounds: int = 4, progress: bool = False, log=None, spin_guess: float = 50.0) -> Identification:
+    """The whole loop: fit the declared model, diagnose, add effects that pay for themselves, refit.
+
+    Args:
+        data: measured flights.
+        model: the declared model (preset name or AeroModel) the fit starts from.
+        fit: coefficient subset (see :func:`.fit.parse_fit`).
+        effects: ``None`` = automatic selection from the whole library; ``()`` = none; a tuple of names
+            = add exactly these (no selection).
+        max_rounds: at most this many effects are added automatically.
+        log: callable taking a line of text (progress messages), or None.
+    """
+    say = log or (lambda s: None)
+    fit_t = parse_fit(fit)
+    data = flag_outliers(data)
+    n_out = sum(int(o.sum()) for o in data.outliers)
+    sigma = max(noise_sigma(data, data.outliers), 1e-5)
+    say(f"{data.n_flights} flights, {data.n_samples} samples, {n_out} outliers flagged, "
+        f"noise {1e3 * sigma:.2f} mm per axis (from the data)")
+    base = fit_flights(data, model, fit=fit_t, noise_m=sigma, progress=progress, desc="declared model",
+                       spin_guess=spin_guess)
+    say(f"declared model: rms {1e3 * base.rms_m:.2f} mm ({base.nfev} evaluations, {base.wall_s:.1f} s)")
+    diag0 = diagnose(base, data, sigma=sigma)
+    current, added, rounds = base, [], []
+    start: dict[str, dict[str, float]] = {}
+
+    def refit(names_cols: list[tuple[str, Effect]], desc: str) -> FitResult:
+        # two starts: warm (the current solution) and fresh (staged from the data, coefficients at the
+        # declared values): a large effect can leave the warm start in the wrong basin
+        effs = tuple(e for _, e in names_cols)
+        warm = fit_flights(data, model, fit=fit_t, effects=effs, initial_thesis=current.initial_thesis,
+                           effect_start=start, noise_m=sigma, progress=progress, desc=desc + " (warm)",
+                           coef_start=current.coefficients)
+        if warm.ssr / warm.n_residuals < 1.5 * sigma ** 2:  # at the noise already
+            return warm
+        fresh = fit_flights(data, model, fit=fit_t, effects=effs, effect_start=start, noise_m=sigma,
+                            progress=progress, desc=desc + " (fresh)", spin_guess=spin_guess)
+        return warm if warm.ssr <= fresh.ssr else fresh
+
+    chosen: list[tuple[str, Effect]] = []
+    if effects is not None:
+        for name in effects:
+            if name == "residual":
+                prob, u = _problem_of(current, data, model, fit_t, chosen, start)
+                cols = residual_library(fit_t)
+                cand = {c: residual_effect((c,)) for c in cols}
+                _, by_col, r = signature_scores(prob, u, cand, sigma)
+                sel = _forward_select(by_col, r, cols, len(r), sigma) or list(cols[:0])
+                if sel:
+                    chosen.append(("residual", residual_effect(tuple(sel))))
+            else:
+                chosen.append((name, LIBRARY[name]))
+        if chosen:
+            current = refit(chosen, "with " + ",".join(n for n, _ in chosen))
+            added = [n for n, _ in chosen]
+    else:
+        for rnd in range(max_rounds):
+            left = {n: e for n, e in LIBRARY.items() if n not in [c for c, _ in chosen]}
+            gen_cols = residual_library(fit_t) if "residual" not in [c for c, _ in chosen] else ()
+            cands = dict(left)
+            cands.update({c: residual_effect((c,)) for c in gen_cols})
+            if not cands:
+                break
+            prob, u = _problem_of(current, data, model, fit_t, chosen, start)
+            scores, by_col, r = signature_scores(prob, u, cands, sigma)
+            n = len(r)
+            k0 = current.n_parameters
+            e0 = ebic(current.ssr, n, k0)
+            trials = []
+            n_models = len(left) + (1 if gen_cols else 0)
+            # refit only the two named candidates with the largest linearised chi^2 drop, and only if
+            # that drop could pay the EBIC penalty (with a margin for the linearisation)
+            ranked = sorted(left, key=lambda nm: -scores[nm]["score"])
+            gen_sel = _forward_select(by_col, r, gen_cols, n, sigma) if gen_cols else []
+            for name in ranked:
+                e = left[name]
+                if scores[name]["score"] < 0.5 * (e.k * math.log(n)) or name not in ranked[:2]:
+                    trials.append({"effect": name, "score": scores[name]["score"], "refit": False})
+                    continue
+                res = refit([*chosen, (name, e)], f"+{name}")
+                trials.append({"effect": name, "score": scores[name]["score"], "refit": True, "res": res,
+                               "ebic": ebic(res.ssr, n, res.n_parameters, n_models), "cols": None})
+            if gen_cols:
+                sel = gen_sel
+                A = np.stack([by_col[c] for c in sel], axis=1) if sel else None
+                gen_drop = (float(r @ r) - float(np.sum((r - A @ np.linalg.lstsq(A, r, rcond=1e-10)[0]) ** 2))
+                            ) / sigma ** 2 if sel else 0.0
+                top_named = max([scores[nm]["score"] for nm in left] or [0.0])
+                if sel and (gen_drop > top_named or not any(t.get("refit") for t in trials)):
+                    eff = residual_effect(tuple(sel))
+                    res = refit([*chosen, ("residual", eff)], "+residual")
+                    nm = math.comb(len(gen_cols), len(sel)) * n_models
+                    trials.append({"effect": "residual", "score": None, "refit": True, "res": res,
+                                   "ebic": ebic(res.ssr, n, res.n_parameters, nm), "cols": sel, "eff": eff})
+            fitted = [t for t in trials if t.get("refit")]
+            best = min(fitted, key=lambda t: t["ebic"]) if fitted else None
+            rounds.append({
+                "round": rnd + 1, "ebic_current": e0,
+                "candidates": {t["effect"]: {k: v for k, v in t.items() if k in ("score", "ebic", "cols")}
+                               for t in trials},
+                "signatures": scores,
+            })
+            if best is None or best["ebic"] >= e0:
+                say(f"round {rnd + 1}: no candidate lowers EBIC; stop")
+                break
+            name = best["effect"]
+            eff = best.get("eff", LIBRARY.get(name))
+            chosen.append((name, eff))
+            current = best["res"]
+            added.append(name)
+            start = {k: dict(v["params"]) for k, v in current.effects.items()}
+            say(f"round {rnd + 1}: added {name} (EBIC {e0:.1f} -> {best['ebic']:.1f}), "
+                f"rms {1e3 * current.rms_m:.2f} mm")
+    diag1 = diagnose(current, data, sigma=sigma)
+    return Identification(before=base, after=current, effects_added=added, data=data, sigma_m=sigma,
+                          diagnostics_before=diag0, diagnostics_after=diag1, rounds=rounds,
+                          model=model if isinstance(model, str) else model.name, fit=fit_t)
+
+
+def _problem_of(res: FitResult, data: FlightSet, model, fit_t, chosen, start) -> tuple[Problem, np.ndarray]:
+    """A Problem positioned at the solution ``res`` (u = 0 there)."""
+    prob = Problem(data, model, fit=fit_t, effects=tuple(e for _, e in chosen), initial_thesis=res.initial_thesis,
+                   effect_start=start, coef_start=res.coefficients)
+    return prob, np.zeros(prob.n_u)

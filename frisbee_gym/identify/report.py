@@ -1,0 +1,171 @@
+"""The identification report: a JSON-able dict, a printed table, and the residual plot."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .data import FlightSet
+from .diagnose import AXES, Identification, aero_axes
+from .effects import LIBRARY, residual_effect
+from .fit import COEFFICIENT_NAMES, IC_NAMES, FitResult, Problem
+
+
+def _effects_of(res: FitResult) -> tuple:
+    out = []
+    for name, v in res.effects.items():
+        out.append(LIBRARY[name] if name in LIBRARY else residual_effect(tuple(v["params"])))
+    return tuple(out)
+
+
+def predict_all(res: FitResult, data: FlightSet, model) -> list[np.ndarray]:
+    """Model positions at every observed sample (outliers included), per flight (M_i, 3), NaN elsewhere."""
+    clean = FlightSet(flights=data.flights, source=data.source, layout=data.layout)
+    prob = Problem(clean, model, fit=(), effects=_effects_of(res), initial_thesis=res.initial_thesis,
+                   effect_start={k: v["params"] for k, v in res.effects.items()}, coef_start=res.coefficients,
+                   fit_ic=False)
+    pos = prob.positions(np.zeros(prob.n_u))
+    out = []
+    for i, f in enumerate(data.flights):
+        p = np.full((len(f.t), 3), np.nan)
+        p[prob.used[i]] = pos[i, : prob.m_used[i]]
+        out.append(p)
+    return out
+
+
+def _rms_all(res: FitResult, data: FlightSet, model) -> float:
+    pred = predict_all(res, data, model)
+    err = np.concatenate([(p - f.position)[f.observed] for p, f in zip(pred, data.flights, strict=True)])
+    return float(np.sqrt(np.mean(np.sum(err ** 2, axis=1))))
+
+
+def _clean(x):
+    """JSON-safe: numpy to Python, non-finite floats to None."""
+    if isinstance(x, dict):
+        return {str(k): _clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_clean(v) for v in x]
+    if isinstance(x, (np.floating, float)):
+        return float(x) if math.isfinite(float(x)) else None
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (np.bool_,)):
+        return bool(x)
+    if isinstance(x, np.ndarray):
+        return _clean(x.tolist())
+    return x
+
+
+def build_report(idn: Identification, model) -> dict:
+    """The JSON report (keys documented in docs/identify.md)."""
+    a, b, data = idn.after, idn.before, idn.data
+    effects = {}
+    for name, v in a.effects.items():
+        eff = LIBRARY[name] if name in LIBRARY else residual_effect(tuple(v["params"]))
+        effects[name] = {"params": v["params"], "std": v["std"], "units": dict(zip(eff.params, eff.units, strict=True)),
+                         "equation": eff.equation}
+    ics = []
+    for i, f in enumerate(data.flights):
+        ics.append({"flight": f.name, "t0": float(a.t0[i]),
+                    "thesis_state": dict(zip(IC_NAMES, a.initial_thesis[i].tolist(), strict=True)),
+                    "std": dict(zip(IC_NAMES, a.initial_std[i].tolist(), strict=True))})
+
+    def diag(d):
+        return {"white": d.white, "min_p": d.min_p, "p_threshold": d.p_threshold, "per_flight": d.per_flight}
+
+    rounds = []
+    for r in idn.rounds:
+        rounds.append({"round": r["round"], "ebic_current": r["ebic_current"],
+                       "candidates": r["candidates"], "signatures": r["signatures"]})
+    rep = {
+        "rms_before_m": b.rms_m,
+        "rms_after_m": a.rms_m,
+        "rms_before_all_samples_m": _rms_all(b, data, model),
+        "rms_after_all_samples_m": _rms_all(a, data, model),
+        "effects_added": list(idn.effects_added),
+        "effects": effects,
+        "coefficients": a.coefficients,
+        "coefficient_std": {k: a.coefficient_std[k] for k in COEFFICIENT_NAMES},
+        "coefficients_before": b.coefficients,
+        "fitted": list(idn.fit),
+        "model": idn.model,
+        "n_flights": data.n_flights,
+        "n_samples": data.n_samples,
+        "n_samples_used": int(a.n_residuals // 3),
+        "n_outliers": int(sum(int(o.sum()) for o in data.outliers)),
+        "noise_m": idn.sigma_m,
+        "residual_sigma_m": a.sigma_m,
+        "initial_conditions": ics,
+        "diagnostics_before": diag(idn.diagnostics_before),
+        "diagnostics_after": diag(idn.diagnostics_after),
+        "selection_rounds": rounds,
+        "converged": bool(a.success and b.success),
+        "message": a.message,
+        "evaluations": int(a.nfev + b.nfev),
+        "wall_s": float(a.wall_s + b.wall_s),
+    }
+    return _clean(rep)
+
+
+def write_report(rep: dict, path: str | Path) -> None:
+    Path(path).write_text(json.dumps(rep, indent=2, allow_nan=False) + "\n")
+
+
+def format_table(rep: dict) -> str:
+    """The printed summary."""
+    lines = [f"{rep['n_flights']} flights, {rep['n_samples']} samples ({rep['n_outliers']} outliers flagged), "
+             f"noise {1e3 * rep['noise_m']:.2f} mm per axis; model {rep['model']}, fitted: "
+             f"{', '.join(rep['fitted']) or '(initial conditions only)'}"]
+    lines.append(f"{'coefficient':<12}{'declared fit':>14}{'final':>14}{'std':>12}")
+    for k in COEFFICIENT_NAMES:
+        mark = "" if k in rep["fitted"] else "  (held)"
+        lines.append(f"{k:<12}{rep['coefficients_before'][k]:>14.5g}{rep['coefficients'][k]:>14.5g}"
+                     f"{rep['coefficient_std'][k]:>12.2g}{mark}")
+    if rep["effects"]:
+        lines.append(f"{'effect':<12}{'parameter':>14}{'value':>14}{'std':>12}")
+        for name, e in rep["effects"].items():
+            for p, v in e["params"].items():
+                lines.append(f"{name:<12}{p:>14}{v:>14.5g}{e['std'][p]:>12.2g}  {e['units'][p]}")
+    lines.append(f"effects added: {', '.join(rep['effects_added']) or 'none'}")
+    lines.append(f"rms before {1e3 * rep['rms_before_m']:.2f} mm -> after {1e3 * rep['rms_after_m']:.2f} mm "
+                 f"(3-D, used samples; all samples incl. outliers: {1e3 * rep['rms_before_all_samples_m']:.1f} -> "
+                 f"{1e3 * rep['rms_after_all_samples_m']:.1f} mm)")
+    wb, wa = rep["diagnostics_before"], rep["diagnostics_after"]
+    lines.append(f"residual white (Ljung-Box, Bonferroni): before {wb['white']} (min p {wb['min_p']:.2g}), "
+                 f"after {wa['white']} (min p {wa['min_p']:.2g})")
+    return "\n".join(lines)
+
+
+def plot_residuals(idn: Identification, path: str | Path) -> None:
+    """Residuals before and after, per aerodynamic axis, flights side by side in time."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(3, 1, figsize=(10, 7.5), sharex=True)
+    offset = 0.0
+    for i, f in enumerate(idn.data.flights):
+        for res, color, label in ((idn.before, "0.6", "declared model"), (idn.after, "C0", "with effects")):
+            ok = np.all(np.isfinite(res.residuals[i]), axis=1)
+            axes = aero_axes(res.states[i][ok], res.params[i])
+            proj = np.einsum("nij,nj->ni", axes, res.residuals[i][ok])
+            t = f.t[ok] - f.t[ok][0] + offset
+            for k in range(3):
+                axs[k].plot(t, 1e3 * proj[:, k], ".", ms=1.5, color=color, label=label if (i == 0 and k == 0) else None)
+        offset += float(f.t[-1] - f.t[0]) + 0.2
+        for k in range(3):
+            axs[k].axvline(offset - 0.1, color="k", lw=0.5)
+    for k, ax in enumerate(AXES):
+        axs[k].set_ylabel(f"{ax} residual (mm)")
+        axs[k].axhline(0, color="k", lw=0.5)
+    axs[0].legend(loc="upper right", markerscale=6)
+    axs[0].set_title(f"rms {1e3 * idn.before.rms_m:.2f} mm -> {1e3 * idn.after.rms_m:.2f} mm; "
+                     f"added: {', '.join(idn.effects_added) or 'none'}")
+    axs[-1].set_xlabel("time within each flight, flights one after another (s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

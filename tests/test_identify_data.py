@@ -1,0 +1,125 @@
+"""Measured-flight files: validation (clear errors naming line and column), marker geometry, and the
+model-free noise and outlier estimates."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from frisbee_gym.identify.cli import main
+from frisbee_gym.identify.data import DataError, flag_outliers, noise_sigma, read_flights
+
+GOOD = "flight,t,x,y,z\n" + "".join(f"a,{0.01 * i:.2f},{0.1 * i},0,1\n" for i in range(10))
+
+
+def _write(tmp_path, text, name="f.csv"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_reads_com_tracks_with_missing_samples(tmp_path):
+    text = GOOD + "b,0.0,0,0,1\n" + "".join(f"b,{0.01 * i:.2f},nan,nan,nan\n" for i in range(1, 3)) + "".join(
+        f"b,{0.01 * i:.2f},{i},0,1\n" for i in range(3, 12))
+    fs = read_flights(_write(tmp_path, text))
+    assert fs.names == ["a", "b"]
+    assert fs.n_samples == 10 + 10
+    assert np.isnan(fs.flights[1].position[1]).all()
+
+
+@pytest.mark.parametrize(
+    "text, line, column",
+    [
+        ("flight,time,x,y,z\n", 1, None),  # unknown header
+        (GOOD + "a,0.5,1,zz,1\n", 12, "y"),  # not a number
+        (GOOD + "a,0.5,1,2\n", 12, "z"),  # missing field
+        (GOOD + "a,0.5,1,nan,1\n", 12, "y"),  # partly missing position
+        (GOOD + "a,0.05,1,1,1\n", 12, "t"),  # repeated time
+        (GOOD + "a,0.5,inf,1,1\n", 12, "x"),  # infinite
+        (GOOD + "a,nan,1,1,1\n", 12, "t"),  # NaN time
+        (GOOD + "c,0.0,1,1,1\n", 12, "x"),  # a flight with too few samples
+    ],
+)
+def test_malformed_files_name_line_and_column(tmp_path, text, line, column):
+    with pytest.raises(DataError) as exc:
+        read_flights(_write(tmp_path, text))
+    assert exc.value.line == line
+    assert exc.value.column == column
+    assert f"line {line}" in str(exc.value)
+
+
+def test_cli_malformed_file_exits_2_naming_the_place(tmp_path, capsys):
+    p = _write(tmp_path, GOOD + "a,0.5,1,zz,1\n")
+    assert main([str(p), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "line 12" in err and "'y'" in err
+
+
+def test_cli_bad_option_exits_2(tmp_path):
+    p = _write(tmp_path, GOOD)
+    assert main([str(p), "--fit", "CXX", "--quiet"]) == 2
+    assert main([str(p), "--effects", "telepathy", "--quiet"]) == 2
+
+
+def test_marker_tracks_give_the_centre_of_mass_exactly(tmp_path):
+    """Three markers on a circle, 120 deg apart, counter-clockwise from above, plane h above the COM:
+    the COM and the normal follow from geometry alone, for any tilt."""
+    rng = np.random.default_rng(3)
+    h, rad = 0.015, 0.09
+    rows = ["flight,t,marker,x,y,z"]
+    coms, normals = [], []
+    for i in range(12):
+        t = 0.005 * i
+        com = np.array([10 * t, -0.5 * t, 1.0 + 0.3 * t])
+        tilt = rng.normal(0, 0.2, 2)
+        n = np.array([math.sin(tilt[0]), math.sin(tilt[1]), 1.0])
+        n /= np.linalg.norm(n)
+        e1 = np.cross(n, [0.3, 1.0, 0.1])
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(n, e1)
+        g = 0.7 * i  # the disc spins: the markers move round the circle
+        for k, lab in enumerate(("m1", "m2", "m3")):
+            a = g + 2 * math.pi * k / 3
+            m = com + h * n + rad * (math.cos(a) * e1 + math.sin(a) * e2)
+            rows.append(f"d,{t:.3f},{lab},{m[0]:.12f},{m[1]:.12f},{m[2]:.12f}")
+        coms.append(com)
+        normals.append(n)
+    fs = read_flights(_write(tmp_path, "\n".join(rows) + "\n"), marker_height=h)
+    assert fs.layout == "markers"
+    np.testing.assert_allclose(fs.flights[0].position, np.array(coms), atol=1e-9)
+    np.testing.assert_allclose(fs.flights[0].normal, np.array(normals), atol=1e-9)
+
+
+def test_marker_flight_needs_three_markers(tmp_path):
+    rows = ["flight,t,marker,x,y,z"] + [f"d,{0.01 * i},{k},{i},{k},1" for i in range(10) for k in (1, 2)]
+    with pytest.raises(DataError, match="exactly three"):
+        read_flights(_write(tmp_path, "\n".join(rows) + "\n"))
+
+
+def _smooth_track(n=400, dt=0.005, sigma=0.002, seed=0):
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) * dt
+    p = np.stack([14 * t - 1.5 * t ** 2, 0.3 * t ** 2, 1 + 1.2 * t - 2 * t ** 2 + 0.1 * t ** 3], axis=1)
+    return t, p + rng.normal(0, sigma, p.shape)
+
+
+def test_noise_estimate_from_fourth_differences():
+    from frisbee_gym.identify.data import Flight, FlightSet
+
+    for sigma in (0.001, 0.004):
+        t, p = _smooth_track(sigma=sigma)
+        est = noise_sigma(FlightSet(flights=(Flight("a", t, p),)))
+        # 1200 samples: the robust (MAD) estimate has a relative spread of about 3 %
+        assert abs(est / sigma - 1) < 0.12
+
+
+def test_outliers_flagged_exactly():
+    from frisbee_gym.identify.data import Flight, FlightSet
+
+    t, p = _smooth_track(seed=5)
+    idx = [37, 38, 200, 350]  # two neighbours as well
+    p[idx] += np.array([[0.3, 0, 0], [0, -0.2, 0], [0, 0, 0.05], [0.1, 0.1, 0.1]])
+    fs = flag_outliers(FlightSet(flights=(Flight("a", t, p),)))
+    assert sorted(np.nonzero(fs.outliers[0])[0].tolist()) == idx
