@@ -1,0 +1,71 @@
+"""The estimator itself: its batched Jacobian against an independent formulation, and recovery of
+coefficients and initial conditions where the truth is known."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from frisbee_gym.identify.effects import WIND
+from frisbee_gym.identify.fit import IC_TYPICAL, Problem, fit_flights, parse_fit
+from frisbee_gym.identify.synth import THESIS_LIKE, make_flights, truth_coefficients
+from frisbee_gym.physics import get_model, param_matrix, public_to_thesis, simulate, thesis_to_public
+
+
+def test_batched_jacobian_matches_central_differences_of_the_euler_formulation():
+    """Columns of the one-call forward-difference Jacobian (quaternion kernel) against central
+    differences of separate simulations in the thesis's Euler-angle form (App. B): two formulations,
+    two difference schemes. Agreement to 2 % of the column norm (forward-difference truncation)."""
+    data, truth = make_flights(THESIS_LIKE[:2], noise_m=0.0, seed=0, rate_hz=50, t_max=1.0)
+    s0 = public_to_thesis(truth.initial)
+    prob = Problem(data, "hummel-long", fit=("CDo", "CMa"), effects=(WIND,), initial_thesis=s0, rtol=1e-9)
+    J = prob.jacobian(np.zeros(prob.n_u))
+    model = get_model("hummel-long")
+    t = data.flights[0].t
+
+    def fly(params_row, s12):
+        r = simulate(thesis_to_public(s12), model=model, params=params_row[None, :], t_eval=t, ground=False,
+                     rtol=1e-11, atol=1e-11, formulation="euler")
+        return r.position
+
+    base = param_matrix(model)[0]
+    m0 = 3 * len(t)
+    checks = [(0, "CDo", 0.05 * 0.1769), (1, "CMa", 0.05 * 0.4338), (2, "wind_x", 1.0)]
+    from frisbee_gym.physics import PARAM_INDEX
+
+    for col, name, typ in checks:
+        h = 1e-3 * typ
+        p_plus, p_minus = base.copy(), base.copy()
+        p_plus[PARAM_INDEX[name]] += h
+        p_minus[PARAM_INDEX[name]] -= h
+        d = (fly(p_plus, s0[0]) - fly(p_minus, s0[0])).ravel() / (2 * h) * prob.g_typ[col]
+        np.testing.assert_allclose(J[:m0, col], d, atol=0.02 * np.linalg.norm(d) / math.sqrt(len(d)))
+    # an initial condition: theta of flight 0 (thesis index 7)
+    j = 7
+    h = 1e-3 * IC_TYPICAL[j]
+    sp, sm = s0[0].copy(), s0[0].copy()
+    sp[j] += h
+    sm[j] -= h
+    d = (fly(base, sp) - fly(base, sm)).ravel() / (2 * h) * IC_TYPICAL[j]
+    col = prob.n_global + list(prob.ic_free).index(j)
+    np.testing.assert_allclose(J[:m0, col], d, atol=0.02 * np.linalg.norm(d) / math.sqrt(len(d)))
+    # flight 1 does not depend on flight 0's initial conditions
+    assert np.all(J[m0:, col] == 0)
+
+
+def test_recovers_coefficients_and_initial_conditions():
+    """All 10 coefficients and 22 initial conditions from two 1.5 s flights at 2 mm noise, the fit
+    starting from guessed initial conditions. Every coefficient lands within 4.5 of its own reported
+    standard deviations of the truth; the rms is at the noise (sqrt(3) x 2 mm, +-10 %); the release
+    position and velocity come back to within 5 std."""
+    data, truth = make_flights(THESIS_LIKE[:2], noise_m=0.002, seed=7, rate_hz=100, t_max=1.5)
+    res = fit_flights(data, "hummel-long", fit=parse_fit("all"))
+    assert res.success
+    assert abs(res.rms_m / (math.sqrt(3) * 0.002) - 1) < 0.1
+    tc = truth_coefficients(truth)
+    for k, v in tc.items():
+        assert abs(res.coefficients[k] - v) < 4.5 * res.coefficient_std[k] + 1e-12, (k, res.coefficients[k], v)
+    s_true = public_to_thesis(truth.initial)
+    for j in range(6):
+        assert np.all(np.abs(res.initial_thesis[:, j] - s_true[:, j]) < 5 * res.initial_std[:, j] + 1e-4), j
