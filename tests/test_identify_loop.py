@@ -1,0 +1,128 @@
+"""The identification loop on synthetic measured flights where the truth is known (issue 4).
+
+Truth: the hummel-long preset flying thesis-like releases (Sec. 3.3.2: about 13-14 m/s, 45-55 rad/s),
+sampled at 100 Hz, 2 mm rms noise per axis (the thesis's 1-4 mm, Sec. 3.4.1), a stretch removed,
+outliers planted. Expected rms at the noise: sqrt(3) x 2 mm = 3.46 mm for the 3-D error. Tolerances
+on recovered parameters are multiples of the estimator's own standard deviations (a wrong
+covariance or a biased fit fails them) plus a floor for the finite sample.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from frisbee_gym.identify.cli import main
+from frisbee_gym.identify.data import write_flights
+from frisbee_gym.identify.diagnose import identify
+from frisbee_gym.identify.synth import THESIS_LIKE, make_flights
+
+NOISE = 0.002
+RMS_NOISE = math.sqrt(3) * NOISE
+
+
+def _data(seed, **kw):
+    return make_flights(THESIS_LIKE[:2], noise_m=NOISE, seed=seed, n_outliers=3, rate_hz=100, t_max=2.0,
+                        gap_fraction=0.2, **kw)
+
+
+def test_control_set_adds_nothing():
+    data, _ = _data(11)
+    idn = identify(data, "hummel-long")
+    assert idn.effects_added == []
+    assert idn.after.rms_m < 1.15 * RMS_NOISE
+    assert idn.diagnostics_after.white
+    # the planted outliers (3 per flight, 0.3 m) are all caught
+    assert sum(int(o.sum()) for o in idn.data.outliers) >= 6
+
+
+@pytest.mark.slow
+def test_wind_found_and_recovered():
+    wind = (2.0, -1.5, 0.0)
+    data, _ = _data(12, wind=wind)
+    idn = identify(data, "hummel-long")
+    assert idn.effects_added[0] == "wind"
+    assert idn.before.rms_m > 1.5 * RMS_NOISE  # 10 free coefficients absorb only part of the wind
+    assert idn.after.rms_m < 1.15 * RMS_NOISE
+    p, s = idn.after.effects["wind"]["params"], idn.after.effects["wind"]["std"]
+    for k, w in zip(("wx", "wy", "wz"), wind, strict=True):
+        assert abs(p[k] - w) < 5 * s[k] + 0.05, (k, p[k], s[k])
+
+
+@pytest.mark.slow
+def test_magnus_side_force_found():
+    data, _ = _data(13, extra={"x_S_S": 0.08})
+    idn = identify(data, "hummel-long")
+    assert "magnus" in idn.effects_added
+    assert idn.after.rms_m < 1.15 * RMS_NOISE
+    p, s = idn.after.effects["magnus"]["params"]["CS_S"], idn.after.effects["magnus"]["std"]["CS_S"]
+    assert abs(p - 0.08) < 5 * s + 0.01
+
+
+@pytest.mark.slow
+def test_effect_outside_the_library_found_by_the_generic_residual(tmp_path):
+    """A drag growing as 1/v (a Reynolds-number effect): no named effect has it. Over 9-14 m/s the terms
+    v_ref/v and (v_ref/v)^2 (and CDo) are nearly collinear, so the check is physical, not on the name
+    of the term: the fitted model's drag along the fitted trajectory equals the truth's drag there
+    (3 % rms, 6 % at worst, where the 1/v term is about 20 % of the drag), the rms returns to the
+    noise and the residual is white."""
+    from frisbee_gym.identify.report import build_report, plot_residuals, write_report
+    from frisbee_gym.physics import aero_loads
+
+    data, truth = _data(14, extra={"x_D_vinv": 0.05})
+    idn = identify(data, "hummel-long")
+    assert idn.effects_added
+    assert idn.after.rms_m < 1.15 * RMS_NOISE < idn.before.rms_m
+    assert idn.diagnostics_after.white and not idn.diagnostics_before.white
+    for i in range(data.n_flights):
+        ok = np.all(np.isfinite(idn.after.states[i]), axis=1)
+        st = idn.after.states[i][ok]
+        d_fit = aero_loads(st, idn.after.params[i][None, :], model="hummel-long")["drag"]
+        d_true = aero_loads(st, truth.params[None, :], model=truth.model)["drag"]
+        rel = d_fit / d_true - 1
+        assert np.sqrt(np.mean(rel ** 2)) < 0.03 and np.max(np.abs(rel)) < 0.06
+    rep = build_report(idn, "hummel-long")
+    write_report(rep, tmp_path / "r.json")
+    assert json.loads((tmp_path / "r.json").read_text())["effects_added"] == idn.effects_added
+    plot_residuals(idn, tmp_path / "r.png")
+    assert (tmp_path / "r.png").stat().st_size > 1000
+
+
+def test_cli_report_keys(tmp_path):
+    """The CLI on a small COM CSV writes the report keys of the issue's contract."""
+    data, _ = make_flights(THESIS_LIKE[:1], noise_m=NOISE, seed=2, rate_hz=50, t_max=1.0)
+    csv = tmp_path / "f.csv"
+    write_flights(csv, data.names, [f.t for f in data.flights], [f.position for f in data.flights])
+    rep_path = tmp_path / "r.json"
+    assert main([str(csv), "--quiet", "--fit", "none", "--effects", "none", "--report", str(rep_path)]) == 0
+    rep = json.loads(rep_path.read_text())
+    for key in ("rms_before_m", "rms_after_m", "effects_added", "effects", "coefficients", "n_flights",
+                "n_samples"):
+        assert key in rep
+    assert rep["n_flights"] == 1 and rep["n_samples"] == len(data.flights[0].t)
+    assert rep["effects_added"] == [] and rep["rms_after_m"] == rep["rms_before_m"]
+    assert abs(rep["rms_after_m"] / RMS_NOISE - 1) < 0.25  # 50 samples: rms known to ~10 %
+
+
+def test_alpha_range_shrinks_the_coefficient_error():
+    """Sec. 3.4.1: a wider alpha range across flights pins the alpha derivatives. At the truth, the
+    estimator's covariance for CLa and CDa (all 10 coefficients and the initial conditions free) shrinks
+    when flights at other angles of attack join a flight at one angle."""
+    from frisbee_gym.identify.data import flag_outliers
+    from frisbee_gym.identify.fit import COEFFICIENT_NAMES, Problem, _result
+    from frisbee_gym.physics import public_to_thesis
+
+    def stds(releases):
+        data, truth = make_flights(releases, noise_m=NOISE, seed=3, rate_hz=100, t_max=1.5)
+        prob = Problem(flag_outliers(data), "hummel-long", fit=COEFFICIENT_NAMES,
+                       initial_thesis=public_to_thesis(truth.initial))
+        res = _result(prob, np.zeros(prob.n_u), 0, 0, True, "at truth", 0.0)
+        return res.coefficient_std
+
+    narrow = stds([THESIS_LIKE[0], THESIS_LIKE[0][:2] + (11.5, 0.0, 5.5, 1.0)])
+    wide = stds([THESIS_LIKE[0], THESIS_LIKE[4]])
+    assert wide["CLa"] < 0.7 * narrow["CLa"]
+    assert wide["CDa"] < 0.7 * narrow["CDa"]
