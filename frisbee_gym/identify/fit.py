@@ -54,8 +54,8 @@ FIT_PRESETS = {
     "none": (),
 }
 FD_STEP = 1e-4  # forward-difference step in scaled units (typical x 1e-4)
-#: Multi-core batch kernel: off until the flight core's parallel kernel compiles (see docs/identify.md).
-PARALLEL = False
+#: Multi-core batch kernel: None lets simulate_batch decide (on for 8 or more flights).
+PARALLEL: bool | None = None
 
 
 def parse_fit(spec: str | list[str] | tuple[str, ...] | None) -> tuple[str, ...]:
