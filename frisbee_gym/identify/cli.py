@@ -5,8 +5,9 @@ Usage::
     frisbee-gym identify FLIGHTS.csv [--model hummel-long] [--fit all|damping|none|CLo,CLa,...]
         [--effects auto|none|wind,magnus,spin_lift,residual] [--report REPORT.json] [--plot FIG.png]
 
-Also ``python -m frisbee_gym.identify.cli ...``. Exit status: 0 done, 2 bad arguments or a malformed
-file (the message names the line and the column; nothing is fitted), 1 the fit did not converge.
+Also ``python -m frisbee_gym.identify.cli ...``. Exit status: 0 done (a fit that stopped at its
+evaluation cap is reported with ``"converged": false`` and a warning), 2 bad arguments or a malformed
+file (the message names the line and the column; nothing is fitted), 1 no finite result.
 """
 
 from __future__ import annotations
@@ -71,7 +72,11 @@ def main(argv: list[str] | None = None) -> int:
         write_report(rep, args.report)
     if args.plot:
         plot_residuals(idn, args.plot)
-    return 0 if rep["converged"] else 1
+    if not rep["converged"]:
+        print(f"frisbee-gym identify: warning: a fit stopped before its convergence test ({rep['message']}); "
+              "the report says converged: false", file=sys.stderr)
+    ok = all(v is not None for v in (rep["rms_before_m"], rep["rms_after_m"]))
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":
