@@ -14,15 +14,17 @@ defines them):
   parameters can absorb. ``score = r' P r / sigma^2`` is the Lagrange-multiplier (score) statistic,
   the chi^2 drop a linearised refit with the effect would give; ``correlation = sqrt(r' P r / r' r)``.
 
-Selection (:func:`identify`): each round refits every candidate effect (the library's named effects
-and the generic residual force, whose terms a forward selection on the linearised signatures picks,
-SINDy-style) and keeps the one that lowers the extended Bayesian information criterion
+Selection (:func:`identify`): each round refits the promising candidate effects (the library's named
+effects and the generic residual force, whose terms a forward selection on the linearised signatures
+picks, SINDy-style) and keeps the one that lowers the extended Bayesian information criterion
 
     EBIC = n ln(SSR / n) + k ln n + 2 ln C,
 
 n the number of residuals, k the number of parameters, C the number of candidate models of that size
-considered (Chen & Chen 2008: guards against picking the best of many by chance). Rounds repeat until no
-candidate lowers it; the residual whiteness is reported before and after. On data the declared model
+considered (Chen & Chen 2008: guards against picking the best of many by chance), provided a refit
+without it, started from the trial's solution, does not do as well (so an improvement that only came
+from converging better elsewhere brings in nothing). Rounds repeat until no candidate passes; the
+residual whiteness is reported before and after. On data the declared model
 explains to the noise, no candidate gains more than chance and nothing is added.
 """
 
@@ -275,11 +277,29 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
                     nm = math.comb(len(gen_cols), len(sel)) * n_models
                     trials.append({"effect": "residual", "score": None, "refit": True, "res": res,
                                    "ebic": ebic(res.ssr, n, res.n_parameters, nm), "cols": sel, "eff": eff})
+            for t in trials:  # Wald statistic of the effect's own parameters, for the report
+                if t.get("refit"):
+                    v = t["res"].effects.get(t["effect"], {"params": {}, "std": {}})
+                    t["wald"] = sum((v["params"][q] / max(v["std"][q], 1e-300)) ** 2 for q in v["params"])
             fitted = [t for t in trials if t.get("refit")]
             best = min(fitted, key=lambda t: t["ebic"]) if fitted else None
+            if best is not None and best["ebic"] < e0:
+                # likelihood-ratio check against a refit WITHOUT the effect from the trial's solution: an
+                # improvement that only came from converging better elsewhere must not bring in an effect
+                null = fit_flights(data, model, fit=fit_t, effects=tuple(e for _, e in chosen),
+                                   initial_thesis=best["res"].initial_thesis, effect_start=start,
+                                   noise_m=sigma, coef_start=best["res"].coefficients, progress=progress,
+                                   desc="null check")
+                e_null = ebic(null.ssr, n, null.n_parameters)
+                if e_null <= best["ebic"]:
+                    say(f"round {rnd + 1}: {best['effect']} only helped convergence (EBIC without it "
+                        f"{e_null:.1f}); kept the better fit without it")
+                    if null.ssr < current.ssr:
+                        current = null
+                    best = None
             rounds.append({
                 "round": rnd + 1, "ebic_current": e0,
-                "candidates": {t["effect"]: {k: v for k, v in t.items() if k in ("score", "ebic", "cols")}
+                "candidates": {t["effect"]: {k: v for k, v in t.items() if k in ("score", "ebic", "cols", "wald")}
                                for t in trials},
                 "signatures": scores,
             })
