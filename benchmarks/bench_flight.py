@@ -49,8 +49,11 @@ def frispy_flight(rtol: float, atol: float):
     return np.array([y[0], y[1]]), res.nfev
 
 
+COMMON_STATE = release_state(COMMON)[None]
+
+
 def ours_flight(rtol: float, model: str):
-    b = simulate_batch(release_state(COMMON)[None], model=model, rtol=rtol, atol=rtol / 10, parallel=False)
+    b = simulate_batch(COMMON_STATE, model=model, rtol=rtol, atol=rtol / 10, parallel=False)
     return b.final_state[0, :2], int(b.n_rhs[0])
 
 
