@@ -206,6 +206,8 @@ class ArmThrowEnv(gym.Env):
 
         self._grip_normal = np.array(grip_axes())[:, 2]
         self._flight = None
+        self._rates = np.empty(6)
+        self._reward_keys = self.reward_keys()
 
     # --- helpers ---------------------------------------------------------------------------------
     def _torso(self, t: float) -> np.ndarray:
@@ -230,7 +232,8 @@ class ArmThrowEnv(gym.Env):
             o[26] = (self._target[0] - 30.0) / 15.0
             o[27] = self._target[1] / 8.0
         o[~np.isfinite(o)] = 0.0  # never reached in tests; a guarantee, not a fix
-        return np.clip(o, -_OBS_HIGH, _OBS_HIGH).astype(np.float32)
+        # clip to the observation box (np.minimum/maximum: same result as np.clip, a third of its cost)
+        return np.minimum(np.maximum(o, -_OBS_HIGH), _OBS_HIGH).astype(np.float32)
 
     def _excess(self, q: np.ndarray) -> np.ndarray:
         lo = self.joint_ranges[:, 0]
@@ -263,9 +266,9 @@ class ArmThrowEnv(gym.Env):
         a = np.asarray(action, dtype=float).reshape(-1)
         if a.shape != (7,):
             raise ValueError(f"action must have 7 numbers, got shape {np.shape(action)}")
-        a = np.clip(a, -1.0, 1.0)
+        a = np.minimum(np.maximum(a, -1.0), 1.0)  # as np.clip; NaN stays NaN here
         a[np.isnan(a)] = 0.0  # NaN -> 0 (no torque, no release)
-        parts = {k: 0.0 for k in self.reward_keys()}
+        parts = dict.fromkeys(self._reward_keys, 0.0)
         info: dict[str, Any] = {}
         terminated = False
         if a[6] > 0.0:
@@ -278,7 +281,7 @@ class ArmThrowEnv(gym.Env):
             self._steps += 1
             self._t = self.t0 + self._steps * self.dt
             failure = None
-            if not np.all(np.isfinite(y)):
+            if not np.isfinite(y).all():
                 failure = "non-finite arm state"
                 y = self._y
             self._y = y
@@ -306,7 +309,9 @@ class ArmThrowEnv(gym.Env):
         info.update(t=self._t, work=float(self._y[12]))
         if a[6] <= 0.0:  # power of this step's torques at the step's end state
             shoulder_map(self._y[0:6], self._B)
-            rates = np.concatenate([self._B @ self._y[6:9], self._y[9:12]])
+            rates = self._rates
+            np.dot(self._B, self._y[6:9], out=rates[0:3])
+            rates[3:6] = self._y[9:12]
             info["joint_power"] = float(np.dot(a[:6] * self.torque_limits, rates))
         return obs, float(reward), terminated, False, info
 
