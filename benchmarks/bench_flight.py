@@ -4,6 +4,8 @@ Both simulators fly the thesis's common throw (14 m/s, 50 rad/s, pitch 11 deg, a
 the same linear short-flight coefficients and long-flight damping. "Matched accuracy": each one runs
 at the loosest tolerance whose landing point is within 1 cm of its own tight-tolerance (rtol 1e-12)
 reference. frispy's ground is a terminal solve_ivp event, so its landing point is interpolated too.
+Both of frisbee-gym's integrators are timed: ``dp5`` (explicit Dormand-Prince 5(4), the default of
+``simulate``) and ``ark3`` (IMEX on the gyroscopic split, the fast path for loose tolerances).
 
     python benchmarks/bench_flight.py            # ~1-2 minutes on 2 cores
     python benchmarks/bench_flight.py --quick    # fewer repeats
@@ -23,7 +25,7 @@ import numpy as np
 
 from frisbee_gym.physics import Release, release_state, release_states, simulate_batch
 
-TOLS = [1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 1e-8]
+TOLS = [3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 1e-8]
 COMMON = Release(14.0, 50.0, 11.0, 0.0, 5.0, 1.0)
 
 
@@ -52,8 +54,8 @@ def frispy_flight(rtol: float, atol: float):
 COMMON_STATE = release_state(COMMON)[None]
 
 
-def ours_flight(rtol: float, model: str):
-    b = simulate_batch(COMMON_STATE, model=model, rtol=rtol, atol=rtol / 10, parallel=False)
+def ours_flight(rtol: float, model: str, method: str):
+    b = simulate_batch(COMMON_STATE, model=model, rtol=rtol, atol=rtol / 10, parallel=False, method=method)
     return b.final_state[0, :2], int(b.n_rhs[0])
 
 
@@ -90,25 +92,25 @@ def main() -> None:
 
     ref_f = frispy_flight(1e-12, 1e-12)[0]
     tol_f = loosest(lambda t: frispy_flight(t, t * 1e-2), ref_f)
-    rows = []
     t_f = timeit(lambda: frispy_flight(tol_f, tol_f * 1e-2), 2 * rep)
     nfev_f = frispy_flight(tol_f, tol_f * 1e-2)[1]
     err_f = np.linalg.norm(frispy_flight(tol_f, tol_f * 1e-2)[0] - ref_f)
 
     out = {}
-    for model in ("hummel-long", "potts-crowther"):
-        ref = ours_flight(1e-12, model)[0]
-        tol = loosest(lambda t, m=model: ours_flight(t, m), ref)
-        err = np.linalg.norm(ours_flight(tol, model)[0] - ref)
-        t1 = timeit(lambda m=model, t=tol: ours_flight(t, m), 200 * rep)
+    for model, method in (("hummel-long", "dp5"), ("potts-crowther", "dp5"), ("hummel-long", "ark3"),
+                          ("potts-crowther", "ark3")):
+        ref = ours_flight(1e-12, model, "dp5")[0]
+        tol = loosest(lambda t, m=model, k=method: ours_flight(t, m, k), ref)
+        err = np.linalg.norm(ours_flight(tol, model, method)[0] - ref)
+        t1 = timeit(lambda m=model, t=tol, k=method: ours_flight(t, m, k), 200 * rep)
         rng = np.random.default_rng(0)
         n = a.n_batch
         Y = release_states(14.0 + rng.normal(0, 0.5, n), 50.0 + rng.normal(0, 2, n), 11.0 + rng.normal(0, 1, n),
                            rng.normal(0, 2, n), 5.0 + rng.normal(0, 1, n), 1.0)
-        tb = timeit(lambda m=model, t=tol, Y=Y: simulate_batch(Y, model=m, rtol=t, atol=t / 10), rep)
-        out[model] = dict(tol=tol, err=err, t1=t1, tb=tb, nfev=ours_flight(tol, model)[1])
+        tb = timeit(lambda m=model, t=tol, Y=Y, k=method: simulate_batch(Y, model=m, rtol=t, atol=t / 10,
+                                                                           method=k), rep)
+        out[f"{model} {method}"] = dict(tol=tol, err=err, t1=t1, tb=tb, nfev=ours_flight(tol, model, method)[1])
 
-    hl, pc = out["hummel-long"], out["potts-crowther"]
     print(f"machine: {platform.machine()} {platform.processor() or ''}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}, numba threads {os.environ.get('NUMBA_NUM_THREADS', 'default')}")
     print(f"first call in this process (load or compile kernels): {first_call:.1f} s\n")
@@ -118,12 +120,14 @@ def main() -> None:
     print(f"| frispy 2.0.2 (solve_ivp RK45) | {tol_f:g} | {err_f * 1000:.2f} mm | {nfev_f} | {t_f * 1e3:.2f} ms | "
           f"{t_f * a.n_batch:.1f} s (serial est.) | {1 / t_f:,.0f} | 1x / 1x |")
     for name, r in out.items():
-        rows.append(name)
         print(f"| frisbee-gym {name} | {r['tol']:g} | {r['err'] * 1000:.2f} mm | {r['nfev']} | "
               f"{r['t1'] * 1e6:.0f} us | {r['tb']:.3f} s | {a.n_batch / r['tb']:,.0f} | "
               f"{t_f / r['t1']:.0f}x / {t_f * a.n_batch / r['tb']:.0f}x |")
-    print(f"\npotts-crowther / hummel-long batch time: {pc['tb'] / hl['tb']:.2f}x "
-          f"(one flight: {pc['t1'] / hl['t1']:.2f}x)")
+    print()
+    for method in ("dp5", "ark3"):
+        hl, pc = out[f"hummel-long {method}"], out[f"potts-crowther {method}"]
+        print(f"{method}: potts-crowther / hummel-long batch time: {pc['tb'] / hl['tb']:.2f}x "
+              f"(one flight: {pc['t1'] / hl['t1']:.2f}x)")
     print(f"total benchmark time {time.perf_counter() - t0:.0f} s")
 
 

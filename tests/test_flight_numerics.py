@@ -123,18 +123,20 @@ def test_wind_is_galilean():
         Release(speed=10.0, spin=30.0, pitch=90.0, roll=0.0, aoa=90.0, height=1.0),  # flat, straight up
     ],
 )
-def test_finite_in_every_attitude(model, release):
-    r = simulate(release, model=model, t_end=30.0)
+@pytest.mark.parametrize("method,rtol", [("dp5", 1e-7), ("ark3", 3e-3)])
+def test_finite_in_every_attitude(model, release, method, rtol):
+    r = simulate(release, model=model, t_end=30.0, method=method, rtol=rtol, atol=rtol / 10)
     assert r.landed
     assert np.all(np.isfinite(r.state)) and np.all(np.isfinite(r.alpha))
     assert np.all(np.isfinite(r.thesis_state[:, :6]))
 
 
-def test_tumbling_through_pitch_90():
+@pytest.mark.parametrize("method", ["dp5", "ark3"])
+def test_tumbling_through_pitch_90(method):
     """A disc tumbling end over end passes theta = 90 deg (edge-on), where the Euler form is singular."""
     y0 = release_states(12.0, 5.0, 60.0, 0.0, 0.0, 2.0)[0]
     y0[10:13] += [0.0, -60.0, 0.0]  # pitch-up tumble (public -y is thesis +y)
-    r = simulate(y0, t_end=10.0, dt_out=1e-3)
+    r = simulate(y0, t_end=10.0, dt_out=1e-3, method=method)
     assert r.landed
     assert np.all(np.isfinite(r.state))
     n_z = normal_up(r.state)[:, 2]
@@ -149,10 +151,12 @@ def test_tumbling_through_pitch_90():
     roll=st.floats(*RANGES["roll"]), aoa=st.floats(*RANGES["aoa"]), height=st.floats(*RANGES["height"]),
     model=st.sampled_from(MODEL_NAMES),
     wind=st.tuples(*(st.floats(-10, 10),) * 3),
+    method=st.sampled_from([("dp5", 1e-7), ("ark3", 3e-3)]),
 )
-def test_fuzz_no_nan_or_inf(speed, spin, pitch, roll, aoa, height, model, wind):
+def test_fuzz_no_nan_or_inf(speed, spin, pitch, roll, aoa, height, model, wind, method):
     y0 = release_states(speed, spin, pitch, roll, aoa, height)
-    b = simulate_batch(y0, model=model, wind=np.array(wind), t_end=20.0, t_eval=np.linspace(0, 20, 21))
+    b = simulate_batch(y0, model=model, wind=np.array(wind), t_end=20.0, t_eval=np.linspace(0, 20, 21),
+                       method=method[0], rtol=method[1], atol=method[1] / 10)
     assert np.all(np.isfinite(b.final_state))
     assert np.all(np.isfinite(b.states))
     assert not b.failed[0]

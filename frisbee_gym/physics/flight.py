@@ -23,12 +23,16 @@ from .result import BatchResult, FlightResult
 #: over the documented release ranges (tests/test_flight_numerics.py).
 RTOL = 1e-7
 ATOL = 1e-8
+#: Largest step, s, per integrator (``method``). DP5's is 0.05 s; the IMEX method's step is set by
+#: accuracy alone (see :mod:`.kernels`), capped so that apex and landing stay well resolved.
 H_MAX = 0.05
+H_MAX_METHOD = {"dp5": 0.05, "ark3": 0.5}
 MAX_STEPS = 200_000
 #: Above this many flights the batch runs on all cores (numba prange).
 PARALLEL_MIN = 8
 
 Formulation = Literal["quaternion", "euler"]
+Method = Literal["dp5", "ark3"]
 
 
 def param_matrix(model: AeroModel | str = "potts-crowther", disc: Disc | None = None, air: Air | None = None,
@@ -164,8 +168,9 @@ def simulate_batch(
     t_eval: np.ndarray | Sequence[float] | None = None,
     rtol: float = RTOL,
     atol: float = ATOL,
-    h_max: float = H_MAX,
+    h_max: float | None = None,
     formulation: Formulation = "quaternion",
+    method: Method = "dp5",
     parallel: bool | None = None,
 ) -> BatchResult:
     """Fly N discs from public-frame initial states ``initial`` (N, 13) in one compiled call.
@@ -181,8 +186,13 @@ def simulate_batch(
         t_end: s, stop time if the disc has not landed (extended to cover ``t_eval``).
         ground: stop when the centre of mass reaches z = 0.
         t_eval: (M,) or (N, M) times, s, at which to return states (NaN entries are skipped).
-        rtol, atol, h_max: integrator tolerances and largest step, s.
+        rtol, atol, h_max: integrator tolerances and largest step, s (``h_max`` default:
+            :data:`H_MAX_METHOD` of ``method``).
         formulation: ``"quaternion"`` (singularity-free, default) or ``"euler"`` (the thesis's form).
+        method: ``"dp5"`` (Dormand-Prince 5(4), default: best at tight tolerances) or ``"ark3"`` (IMEX
+            ARK3(2)4L[2]SA on the gyroscopic split: not limited by the nutation mode, so 2-5x fewer
+            evaluations at loose tolerances; landing within 1 cm at ``rtol=1e-2``). ``"ark3"`` needs the
+            quaternion formulation.
         parallel: force the multi-core kernel on or off (default: on for N >= 8).
     """
     model = _as_model(model)
@@ -208,6 +218,12 @@ def simulate_batch(
         raise ValueError(f"t_end must be a positive number of seconds, got {t_end}")
     if te.size and np.any(np.isfinite(te)):
         t_end = max(t_end, float(np.nanmax(te)))
+    if method not in H_MAX_METHOD:
+        raise ValueError(f"method must be one of {sorted(H_MAX_METHOD)}, got {method!r}")
+    if method == "ark3" and formulation != "quaternion":
+        raise ValueError("method 'ark3' integrates the quaternion formulation only; use method='dp5'")
+    if h_max is None:
+        h_max = H_MAX_METHOD[method]
     for name, v in (("rtol", rtol), ("atol", atol), ("h_max", h_max)):
         if not (np.isfinite(v) and v > 0):
             raise ValueError(f"{name} must be positive, got {v}")
@@ -220,7 +236,8 @@ def simulate_batch(
     tabs = tables_for(model).as_tuple()
     use_parallel = (n >= PARALLEL_MIN) if parallel is None else bool(parallel)
     kern = kernels.fly_batch_parallel if use_parallel else kernels.fly_batch_serial
-    kern(Yi, P, model.kind_code, *tabs, form, t_end, bool(ground), float(rtol), float(atol), float(h_max),
+    meth = kernels.METHOD_ARK3 if method == "ark3" else kernels.METHOD_DP5
+    kern(Yi, P, model.kind_code, *tabs, form, meth, t_end, bool(ground), float(rtol), float(atol), float(h_max),
          MAX_STEPS, te, out_states, out_final, out_summary)
     states = None
     if M:
@@ -256,15 +273,17 @@ def simulate(
     t_eval: np.ndarray | Sequence[float] | None = None,
     rtol: float = RTOL,
     atol: float = ATOL,
-    h_max: float = H_MAX,
+    h_max: float | None = None,
     loads: bool = False,
     formulation: Formulation = "quaternion",
+    method: Method = "dp5",
 ) -> FlightResult:
     """Fly one disc and return its trajectory (like ``scipy.integrate.solve_ivp``: function in, result out).
 
     Args:
         initial: a :class:`Release` or a public 13-state (see :mod:`.frames`).
-        model, disc, air, params, t_end, ground, rtol, atol, h_max, formulation: as :func:`simulate_batch`.
+        model, disc, air, params, t_end, ground, rtol, atol, h_max, formulation, method: as
+            :func:`simulate_batch`.
         dt_out: spacing of the returned samples, s (ignored when ``t_eval`` is given). The landing is
             always the last sample.
         t_eval: explicit ascending sample times, s.
@@ -283,7 +302,7 @@ def simulate(
             raise ValueError("t_eval must be a 1-D ascending array of finite times")
     res = simulate_batch(y0[None, :], model=model, disc=disc, air=air, params=params, t_end=t_end,
                          ground=ground, t_eval=grid, rtol=rtol, atol=atol, h_max=h_max,
-                         formulation=formulation, parallel=False)
+                         formulation=formulation, method=method, parallel=False)
     landed = bool(res.landed[0])
     t_final = float(res.flight_time_s[0])
     keep = grid < t_final - 1e-12 if (landed or t_eval is None) else np.ones(grid.shape, bool)

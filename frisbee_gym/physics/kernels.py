@@ -11,6 +11,19 @@ once, covariant, so it is evaluated in whichever frame the state is kept in):
 * ``FORM_EULER``: the thesis's 12-state Euler-angle form, literally App. B ``discfltEOM.m``, in the
   thesis frame (x forward, y right, z down), state ``[x y z vx vy vz phi theta phid thetad gammad gamma]``.
   It divides by cos(theta) and is singular at theta = +-90 deg; it exists as the independent check.
+
+Two integrators:
+
+* ``METHOD_DP5``: adaptive Dormand-Prince 5(4) on either formulation (the default; accurate at tight
+  tolerances).
+* ``METHOD_ARK3``: an additive (IMEX) Runge-Kutta method, Kennedy & Carpenter's ARK3(2)4L[2]SA, on the
+  *gyroscopic split* of the quaternion form (:func:`rhs_split`). A spinning disc has a fast, lightly
+  damped nutation mode (Ia/Id x spin, ~95 rad/s for the common throw) that caps any explicit method's
+  step at ~0.04 s whatever the tolerance. The split integrates the one term that carries it, the
+  rotation of the in-plane angular velocity about the disc normal, implicitly (a closed-form 3x3
+  solve), and everything else explicitly, so the step is set by accuracy alone. It is the fast choice at
+  the loose tolerances that RL and batch work use (landing point within 1 cm at ``rtol=1e-2``,
+  docs/benchmarks.md).
 """
 
 from __future__ import annotations
@@ -24,6 +37,10 @@ from .coefficients import EXTRA_START, EXTRA_V_REF, KIND_LINEAR, KIND_TABLE
 
 FORM_QUAT = 0
 FORM_EULER = 1
+METHOD_DP5 = 0
+METHOD_ARK3 = 1
+#: internal state of the gyroscopic split (METHOD_ARK3), see :func:`rhs_split`
+N_SPLIT = 15
 
 # Parameter columns (see coefficients.PARAM_NAMES)
 _CLO, _CLA, _CDO, _CDA, _CMO, _CMA, _CRR, _CMQ, _CRP, _CNR = range(10)
@@ -59,6 +76,31 @@ _DP_A = np.array([
     [_A61, _A62, _A63, _A64, _A65, 0, 0],
     [_B1, 0.0, _B3, _B4, _B5, _B6, 0],
 ])
+
+# ARK3(2)4L[2]SA (Kennedy & Carpenter 2003, Appl. Numer. Math. 44, Table 5/6; the digits as SUNDIALS
+# ARKODE ships them). Explicit table _ARK_AE, ESDIRK table _ARK_AI (diagonal _ARK_G), shared weights
+# _ARK_B (3rd order) and embedded _ARK_D (2nd order). tests/test_flight_numerics.py checks the order
+# conditions, coupling conditions included.
+_ARK_G = 0.4358665215084589994160194511935568425293
+_ARK_AE = np.array([
+    [0.0, 0.0, 0.0, 0.0],
+    [0.8717330430169179988320389023871136850586, 0.0, 0.0, 0.0],
+    [0.52758901197630041156180797140291790433, 0.07241098802369958843819202859708209566999, 0.0, 0.0],
+    [0.3990960076760701320627260736092142797856, -0.437557654613519443722846363831022571942,
+     1.038461646937449311660120290221808292156, 0.0],
+])
+_ARK_AI = np.array([
+    [0.0, 0.0, 0.0, 0.0],
+    [_ARK_G, _ARK_G, 0.0, 0.0],
+    [0.2576482460664272457999960162840797092643, -0.09351476757488624521601546747763655179361, _ARK_G, 0.0],
+    [0.1876410243467238251612921441668043913795, -0.5952974735769549480478230275858851737782,
+     0.9717899277217721234705114322255239398694, _ARK_G],
+])
+_ARK_B = np.array([0.1876410243467238251612921441668043913795, -0.5952974735769549480478230275858851737782,
+                   0.9717899277217721234705114322255239398694, _ARK_G])
+_ARK_D = np.array([0.2147402862233891404862383406484193714659, -0.4851622638849390928209050808398155895845,
+                   0.86872500252038755116621237682951240796, 0.4016969751411624011684543633618838101586])
+_ARK_C = np.array([0.0, 0.8717330430169179988320389023871136850586, 0.6, 1.0])
 
 
 @njit(cache=True, inline="always")
@@ -527,30 +569,311 @@ def fly(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, ato
     out_summary[5] = 1.0 if (failed or steps >= max_steps) else 0.0
 
 
+@njit(cache=True, inline="always")
+def rhs_split(z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, out):
+    """The quaternion form's physics in gyroscopic-split variables (public frame), for METHOD_ARK3.
+
+    State ``z`` (N_SPLIT = 15): ``[x y z vx vy vz | qc (4) | wp (3) | s | gamma]``. ``qc`` is the attitude
+    of a non-spinning frame whose z axis is the disc normal ``n`` (up); it turns with ``wp``, the in-plane
+    angular velocity (``wp . n = 0``). ``s = w . n`` is the spin (negative = clockwise seen from above)
+    and ``gamma`` the spin angle, so the body attitude is ``qc (x) rot_z(gamma)`` and ``w = wp + s n``.
+
+    For an axisymmetric body, H = Id w + (Ia - Id) s n and dH/dt = M give exactly (Sec. 2.3.2, eq. 2.12
+    rewritten in these variables)::
+
+        ds/dt  = (M . n) / Ia
+        dwp/dt = M_perp / Id  +  Omega n x wp,     Omega = Ia s / Id   (gyroscopic term)
+        dqc/dt = 1/2 (0, wp) (x) qc,               dgamma/dt = s
+
+    ``out`` receives every term except the gyroscopic one, which is returned as ``(nx, ny, nz, Omega)``
+    so that the integrator can treat it implicitly.
+    """
+    qw, qx, qy, qz = z[6], z[7], z[8], z[9]
+    qn = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    qw /= qn
+    qx /= qn
+    qy /= qn
+    qz /= qn
+    nx = 2 * (qx * qz + qy * qw)  # body z (the normal, up) = third column of R(qc)
+    ny = 2 * (qy * qz - qx * qw)
+    nz = 1 - 2 * (qx * qx + qy * qy)
+    s = z[13]
+    px, py, pz = z[10], z[11], z[12]
+    Fx, Fy, Fz, Mx, My, Mz = aero(
+        z[3] - p[_WX], z[4] - p[_WY], z[5] - p[_WZ], -nx, -ny, -nz, px + s * nx, py + s * ny, pz + s * nz,
+        p, kind, t1x, t1c, n1, t2x, t2y, t2c, np.empty(0),
+    )
+    m = p[_M]
+    Ia = p[_IA]
+    Id = p[_ID]
+    out[0] = z[3]
+    out[1] = z[4]
+    out[2] = z[5]
+    out[3] = Fx / m
+    out[4] = Fy / m
+    out[5] = Fz / m - p[_G]  # gravity, public z up
+    out[6] = -0.5 * (px * qx + py * qy + pz * qz)
+    out[7] = 0.5 * (qw * px + py * qz - pz * qy)
+    out[8] = 0.5 * (qw * py + pz * qx - px * qz)
+    out[9] = 0.5 * (qw * pz + px * qy - py * qx)
+    Mn = Mx * nx + My * ny + Mz * nz
+    out[10] = (Mx - Mn * nx) / Id
+    out[11] = (My - Mn * ny) / Id
+    out[12] = (Mz - Mn * nz) / Id
+    out[13] = Mn / Ia
+    out[14] = s
+    return nx, ny, nz, Ia * s / Id
+
+
+@njit(cache=True, inline="always")
+def _unit_normal(z):
+    qw, qx, qy, qz = z[6], z[7], z[8], z[9]
+    qn2 = qw * qw + qx * qx + qy * qy + qz * qz
+    return (2 * (qx * qz + qy * qw) / qn2, 2 * (qy * qz - qx * qw) / qn2,
+            (qw * qw - qx * qx - qy * qy + qz * qz) / qn2)
+
+
+@njit(cache=True, inline="always")
+def _gyro_term(z, nx, ny, nz, om, out):
+    """``out[10:13] = Omega n x wp`` (the implicit part), other entries zero."""
+    for k in range(N_SPLIT):
+        out[k] = 0.0
+    out[10] = om * (ny * z[12] - nz * z[11])
+    out[11] = om * (nz * z[10] - nx * z[12])
+    out[12] = om * (nx * z[11] - ny * z[10])
+
+
+@njit(cache=True, inline="always")
+def _to_split(y, z):
+    """Public 13-state -> split state (gamma = 0, qc = the body attitude at this instant)."""
+    for k in range(10):
+        z[k] = y[k]
+    nx, ny, nz = _unit_normal(y)
+    s = y[10] * nx + y[11] * ny + y[12] * nz
+    z[10] = y[10] - s * nx
+    z[11] = y[11] - s * ny
+    z[12] = y[12] - s * nz
+    z[13] = s
+    z[14] = 0.0
+
+
+@njit(cache=True, inline="always")
+def _from_split(z, y):
+    """Split state -> public 13-state: q = qc (x) (cos g/2, 0, 0, sin g/2), w = wp + s n."""
+    qw, qx, qy, qz = z[6], z[7], z[8], z[9]
+    qn = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    qw /= qn
+    qx /= qn
+    qy /= qn
+    qz /= qn
+    c = math.cos(0.5 * z[14])
+    sg = math.sin(0.5 * z[14])
+    for k in range(6):
+        y[k] = z[k]
+    y[6] = qw * c - qz * sg
+    y[7] = qx * c + qy * sg
+    y[8] = qy * c - qx * sg
+    y[9] = qz * c + qw * sg
+    nx = 2 * (qx * qz + qy * qw)
+    ny = 2 * (qy * qz - qx * qw)
+    nz = 1 - 2 * (qx * qx + qy * qy)
+    y[10] = z[10] + z[13] * nx
+    y[11] = z[11] + z[13] * ny
+    y[12] = z[12] + z[13] * nz
+
+
+@njit(cache=True)
+def fly_ark(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, t_end, ground, rtol, atol, h_max, max_steps,
+            teval, out_states, out_final, out_summary):
+    """Integrate one flight (public 13-state in and out) with IMEX ARK3(2)4L[2]SA on :func:`rhs_split`.
+
+    Stage i solves ``Z_i = R_i + h g Omega(Z_i) n(Z_i) x wp_i`` for ``wp_i`` only; ``n`` and ``Omega``
+    depend on components the implicit term does not touch, so the solve is exact and closed-form:
+    ``(I - a [n x])^-1 b = (b + a n x b + a^2 (n . b) n) / (1 + a^2)``. Dense output, landing and outputs
+    as :func:`fly` (cubic Hermite on the split state, mapped back to the public state).
+    """
+    ns = N_SPLIT
+    z = np.empty(ns)
+    znew = np.empty(ns)
+    zt = np.empty(ns)
+    FE = np.empty((4, ns))
+    FI = np.empty((4, ns))
+    fz = np.empty(ns)  # total derivative at z
+    fn = np.empty(ns)  # total derivative at znew
+    ypub = np.empty(13)
+    _to_split(y0, z)
+    n_teval = teval.shape[0]
+    it = 0
+    t = 0.0
+    while it < n_teval and not math.isnan(teval[it]) and teval[it] <= 0.0:
+        for k in range(13):
+            out_states[it, k] = y0[k]
+        it += 1
+    nx, ny, nz, om = rhs_split(z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, FE[0])
+    _gyro_term(z, nx, ny, nz, om, FI[0])
+    for k in range(ns):
+        fz[k] = FE[0, k] + FI[0, k]
+    n_rhs = 1
+    peak = z[2]
+    landed = False
+    failed = False
+    h = min(1e-3, h_max)
+    steps = 0
+    while t < t_end and steps < max_steps:
+        if t + h > t_end:
+            h = t_end - t
+        finite = True
+        for st in range(1, 4):
+            for k in range(ns):
+                acc = 0.0
+                for j in range(st):
+                    acc += _ARK_AE[st, j] * FE[j, k] + _ARK_AI[st, j] * FI[j, k]
+                zt[k] = z[k] + h * acc
+            mx, my, mz = _unit_normal(zt)
+            a = h * _ARK_G * p[_IA] * zt[13] / p[_ID]
+            bx, by, bz = zt[10], zt[11], zt[12]
+            nb = a * a * (mx * bx + my * by + mz * bz)
+            inv = 1.0 / (1.0 + a * a)
+            zt[10] = (bx + a * (my * bz - mz * by) + nb * mx) * inv
+            zt[11] = (by + a * (mz * bx - mx * bz) + nb * my) * inv
+            zt[12] = (bz + a * (mx * by - my * bx) + nb * mz) * inv
+            nx, ny, nz, om = rhs_split(zt, p, kind, t1x, t1c, n1, t2x, t2y, t2c, FE[st])
+            _gyro_term(zt, nx, ny, nz, om, FI[st])
+        n_rhs += 3
+        err = 0.0
+        for k in range(ns):
+            acc = 0.0
+            e = 0.0
+            for j in range(4):
+                fj = FE[j, k] + FI[j, k]
+                acc += _ARK_B[j] * fj
+                e += (_ARK_B[j] - _ARK_D[j]) * fj
+            znew[k] = z[k] + h * acc
+            sc = atol + rtol * max(abs(z[k]), abs(znew[k]))
+            r = h * e / sc
+            err += r * r
+            if not math.isfinite(znew[k]):
+                finite = False
+        err = math.sqrt(err / ns)
+        if not finite or not math.isfinite(err):
+            h *= 0.25
+            if h < 1e-12:
+                failed = True
+                break
+            continue
+        if err > 1.0:
+            h *= max(0.2, 0.9 * err ** (-1.0 / 3.0))
+            if h < 1e-12:
+                failed = True
+                break
+            continue
+        # accepted step [t, t + h]: back onto the constraints |qc| = 1 and wp . n = 0 (w unchanged)
+        qn = math.sqrt(znew[6] ** 2 + znew[7] ** 2 + znew[8] ** 2 + znew[9] ** 2)
+        for k in range(6, 10):
+            znew[k] /= qn
+        mx, my, mz = _unit_normal(znew)
+        drift = znew[10] * mx + znew[11] * my + znew[12] * mz
+        znew[10] -= drift * mx
+        znew[11] -= drift * my
+        znew[12] -= drift * mz
+        znew[13] += drift
+        nx, ny, nz, om = rhs_split(znew, p, kind, t1x, t1c, n1, t2x, t2y, t2c, FE[0])
+        _gyro_term(znew, nx, ny, nz, om, FI[0])
+        n_rhs += 1
+        for k in range(ns):
+            fn[k] = FE[0, k] + FI[0, k]
+        steps += 1
+        t1 = t + h
+        z0 = z[2]
+        z1 = znew[2]
+        vz0 = z[5]
+        vz1 = znew[5]
+        if vz0 > 0.0 and vz1 <= 0.0:  # apex inside the step
+            peak = max(peak, _hermite1(z0, vz0, z1, vz1, h, vz0 / (vz0 - vz1)))
+        peak = max(peak, z1)
+        t_stop = t1
+        s_land = 1.0
+        if ground and z0 > 0.0 and z1 <= 0.0:  # the centre of mass reaches the ground
+            lo = 0.0
+            hi = 1.0
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                if _hermite1(z0, vz0, z1, vz1, h, mid) > 0.0:
+                    lo = mid
+                else:
+                    hi = mid
+            s_land = 0.5 * (lo + hi)
+            t_stop = t + s_land * h
+            landed = True
+        while it < n_teval and not math.isnan(teval[it]) and teval[it] <= t_stop:
+            _hermite(z, fz, znew, fn, h, (teval[it] - t) / h, zt, ns)
+            _from_split(zt, ypub)
+            for k in range(13):
+                out_states[it, k] = ypub[k]
+            it += 1
+        if landed:
+            _hermite(z, fz, znew, fn, h, s_land, zt, ns)
+            zt[2] = 0.0
+            for k in range(ns):
+                z[k] = zt[k]
+            t = t_stop
+            break
+        for k in range(ns):
+            z[k] = znew[k]
+            fz[k] = fn[k]
+        t = t1
+        if err < 1e-10:
+            fac = 5.0
+        else:
+            fac = min(5.0, max(0.2, 0.9 * err ** (-1.0 / 3.0)))
+        h = min(h * fac, h_max)
+    _from_split(z, ypub)
+    while it < n_teval:
+        for k in range(13):
+            out_states[it, k] = math.nan if math.isnan(teval[it]) else ypub[k]
+        it += 1
+    for k in range(13):
+        out_final[k] = ypub[k]
+    out_summary[0] = 1.0 if landed else 0.0
+    out_summary[1] = t
+    out_summary[2] = peak
+    out_summary[3] = n_rhs
+    out_summary[4] = steps
+    out_summary[5] = 1.0 if (failed or steps >= max_steps) else 0.0
+
+
 @njit(cache=True, parallel=True)
-def fly_batch_parallel(Y0, P, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, atol, h_max,
-                       max_steps, TE, out_states, out_final, out_summary):
+def fly_batch_parallel(Y0, P, kind, t1x, t1c, n1, t2x, t2y, t2c, form, method, t_end, ground, rtol, atol,
+                       h_max, max_steps, TE, out_states, out_final, out_summary):
     N = Y0.shape[0]
     for i in prange(N):
         ii = np.int64(i)
         ip = ii if P.shape[0] > 1 else np.int64(0)
         ie = ii if TE.shape[0] > 1 else np.int64(0)
         io = ii if out_states.shape[0] > 1 else np.int64(0)
-        fly(Y0[i], P[ip], kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, atol, h_max,
-            max_steps, TE[ie], out_states[io], out_final[i], out_summary[i])
+        if method == METHOD_ARK3:
+            fly_ark(Y0[i], P[ip], kind, t1x, t1c, n1, t2x, t2y, t2c, t_end, ground, rtol, atol, h_max,
+                    max_steps, TE[ie], out_states[io], out_final[i], out_summary[i])
+        else:
+            fly(Y0[i], P[ip], kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, atol, h_max,
+                max_steps, TE[ie], out_states[io], out_final[i], out_summary[i])
 
 
 @njit(cache=True)
-def fly_batch_serial(Y0, P, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, atol, h_max,
-                     max_steps, TE, out_states, out_final, out_summary):
+def fly_batch_serial(Y0, P, kind, t1x, t1c, n1, t2x, t2y, t2c, form, method, t_end, ground, rtol, atol,
+                     h_max, max_steps, TE, out_states, out_final, out_summary):
     N = Y0.shape[0]
     for i in range(N):
         ii = np.int64(i)
         ip = ii if P.shape[0] > 1 else np.int64(0)
         ie = ii if TE.shape[0] > 1 else np.int64(0)
         io = ii if out_states.shape[0] > 1 else np.int64(0)
-        fly(Y0[i], P[ip], kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, atol, h_max,
-            max_steps, TE[ie], out_states[io], out_final[i], out_summary[i])
+        if method == METHOD_ARK3:
+            fly_ark(Y0[i], P[ip], kind, t1x, t1c, n1, t2x, t2y, t2c, t_end, ground, rtol, atol, h_max,
+                    max_steps, TE[ie], out_states[io], out_final[i], out_summary[i])
+        else:
+            fly(Y0[i], P[ip], kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, atol, h_max,
+                max_steps, TE[ie], out_states[io], out_final[i], out_summary[i])
 
 
 @njit(cache=True)
