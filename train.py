@@ -123,17 +123,13 @@ def make_agent(name: str, args: argparse.Namespace, kwargs: dict[str, Any], prog
         return RandomAgent(cfg.action_space(), seed=args.seed), 0.0
     if name == "handcrafted":
         return HandcraftedThrow(cfg), 0.0
-    from agents.sb3 import FRISBEE_TRAIN_TOLERANCES
-
     # one search per distinct observation: distance mode without wind has one, target mode one per episode
     size = (
         dict(population=256, iterations=10)
         if not cfg.has_target and not cfg.has_wind
         else dict(population=128, iterations=6)
     )
-    oracle = OracleAgent(
-        cfg, seed=args.seed, show_progress=progress, search_tolerances=FRISBEE_TRAIN_TOLERANCES, **size
-    )
+    oracle = OracleAgent(cfg, seed=args.seed, show_progress=progress, **size)
     return oracle, 0.0
 
 

@@ -46,10 +46,8 @@ SAC_FRISBEE = dict(
     policy_kwargs=dict(net_arch=[64, 64]),
 )
 N_ENVS = {"ppo": 64, "sac": 16}
-# Training flies FrisbeeThrow with a looser integrator tolerance than the env's default (landing points
-# within ~5 mm of it over random releases, 2-3x fewer right-hand-side evaluations); evaluation always
-# runs the env as configured (flight-core defaults unless the caller sets rtol/atol).
-FRISBEE_TRAIN_TOLERANCES = dict(rtol=1e-5, atol=1e-6)
+# Training and evaluation both fly FrisbeeThrow as configured: its defaults (IMEX ``ark3`` at rtol 3e-3)
+# are already the fast setting, so there is no separate training tolerance.
 DEFAULT_TIMESTEPS = {"ppo": 40_000, "sac": 40_000}
 
 
@@ -144,8 +142,6 @@ def train(
     hp.update(hyperparams or {})
     n = int(n_envs if n_envs is not None else N_ENVS[algo])
     env_kwargs = dict(env_kwargs or {})
-    if is_frisbee(env_id) and "rtol" not in env_kwargs and "atol" not in env_kwargs:
-        env_kwargs.update(FRISBEE_TRAIN_TOLERANCES)
     venv = make_train_env(env_id, n, seed, env_kwargs)
     cls = PPO if algo == "ppo" else SAC
     if algo == "ppo" and "batch_size" in hp:

@@ -8,7 +8,7 @@ actions in the box, distance mode, no wind; the compile time of the flight core 
 
     python benchmarks/bench_env.py                 # default sizes
     python benchmarks/bench_env.py --quick         # a few seconds
-    python benchmarks/bench_env.py --rtol 1e-5     # with a looser integrator tolerance for all rows
+    python benchmarks/bench_env.py --rtol 1e-7 --atol 1e-8   # other integrator tolerances for all rows
 """
 
 from __future__ import annotations
@@ -45,12 +45,13 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     p.add_argument("--seconds", type=float, default=3.0, help="timing window per row")
     p.add_argument("--rtol", type=float, default=None)
     p.add_argument("--atol", type=float, default=None)
+    p.add_argument("--method", choices=["ark3", "dp5"], default=None)
     p.add_argument("--quick", action="store_true")
     p.add_argument("--json", action="store_true")
     args = p.parse_args(argv)
     if args.quick:
         args.seconds, args.native_envs = 1.0, 256
-    kw = {k: v for k, v in (("rtol", args.rtol), ("atol", args.atol)) if v is not None}
+    kw = {k: v for k, v in (("rtol", args.rtol), ("atol", args.atol), ("method", args.method)) if v is not None}
     rng = np.random.default_rng(0)
     rows: dict[str, float] = {}
     bar = tqdm(total=4, desc="bench_env", leave=False)
@@ -94,7 +95,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             json.dumps(dict(tolerances=kw, steps_per_s=rows, ratio_to_single={k: v / anchor for k, v in rows.items()}))
         )
     else:
-        print(f"FrisbeeThrow-v0 env-steps/s, random actions, tolerances {kw or 'flight-core defaults'}")
+        setting = kw or "env defaults (method ark3, rtol 3e-3, atol 3e-4)"
+        print(f"FrisbeeThrow-v0 env-steps/s, random actions, integrator {setting}")
         print(f"{'row':<34} {'steps/s':>10} {'x single':>9}")
         for k, v in rows.items():
             print(f"{k:<34} {v:>10.0f} {v / anchor:>9.1f}")

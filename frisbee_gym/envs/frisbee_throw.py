@@ -83,8 +83,9 @@ class ThrowConfig:
     disc: Disc | None = None
     air: Air | None = None
     t_end: float = 30.0
-    rtol: float | None = None
-    atol: float | None = None
+    method: str = "ark3"
+    rtol: float | None = 3e-3
+    atol: float | None = 3e-4
     # derived, filled in __post_init__
     _lo: np.ndarray = field(init=False, repr=False, compare=False)
     _hi: np.ndarray = field(init=False, repr=False, compare=False)
@@ -113,6 +114,8 @@ class ThrowConfig:
                     f" number, got {getattr(self, name)!r}"
                 )
             object.__setattr__(self, name, v)
+        if self.method not in ("ark3", "dp5"):
+            raise ValueError(f"method must be 'ark3' or 'dp5', got {self.method!r}")
         for name in ("rtol", "atol"):
             v = getattr(self, name)
             if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
@@ -275,8 +278,10 @@ class ThrowConfig:
             **self._tolerances(),
         )
 
-    def _tolerances(self) -> dict[str, float]:
-        return {k: v for k, v in (("rtol", self.rtol), ("atol", self.atol)) if v is not None}
+    def _tolerances(self) -> dict[str, Any]:
+        tol: dict[str, Any] = {k: v for k, v in (("rtol", self.rtol), ("atol", self.atol)) if v is not None}
+        tol["method"] = self.method
+        return tol
 
     def outcome(
         self, result: Any, release: np.ndarray, target: np.ndarray, wind: np.ndarray
@@ -406,9 +411,11 @@ class FrisbeeThrowEnv(gym.Env[np.ndarray, np.ndarray]):
     * ``release_noise``: 5 standard deviations (m/s, rad/s, deg, deg, deg), default all 0.
     * ``model``: a name in ``frisbee_gym.physics.MODEL_NAMES`` or an ``AeroModel``; ``disc``, ``air``: physics
       values (defaults of the flight core); ``t_end``: longest flight simulated, s.
-    * ``rtol``, ``atol``: integrator tolerances passed to ``simulate_batch`` (None: the flight core's
-      defaults, landing points to well under 1 mm); looser values trade accuracy for throws per second
-      (``benchmarks/bench_env.py`` measures both).
+    * ``method`` ("ark3"), ``rtol`` (3e-3), ``atol`` (3e-4): the integrator and tolerances passed to
+      ``simulate_batch``. Over 4,000 uniformly random actions the default lands within 0.6 mm of the
+      converged solution at the median, 2 cm at the 99th percentile and 7.5 cm at worst (docs/envs.md),
+      noise far below anything a policy can exploit, at ~175 evaluations a throw. ``rtol=None`` /
+      ``atol=None`` take the flight core's tight defaults; ``method="dp5"`` the explicit integrator.
 
     ## Version History
     * v0: initial version.
