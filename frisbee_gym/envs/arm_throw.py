@@ -42,6 +42,10 @@ _OBS_HIGH = np.array(
 )
 
 
+#: The flight after release is flown like FrisbeeThrow-v0's (IMEX ``ark3`` at rtol 3e-3: landing within
+#: 2 cm of the converged solution for 99 % of random releases, docs/envs.md).
+FLIGHT_INTEGRATOR = {"method": "ark3", "rtol": 3e-3, "atol": 3e-4}
+
 class ArmThrowEnv(gym.Env):
     """Throw a disc backhand with a seven-segment arm driven by joint torques.
 
@@ -316,16 +320,16 @@ class ArmThrowEnv(gym.Env):
         return obs, float(reward), terminated, False, info
 
     def _release(self, parts: dict[str, float]) -> dict[str, Any]:
-        from frisbee_gym.physics import simulate
+        from frisbee_gym.physics import simulate_batch
 
         tor = self._torso(self._t)
         hand = hand_state(self._y[:6], self._y[6:12], tor)
         info: dict[str, Any] = {"released": True, "release_t": self._t}
         try:
             y13, summ = hand_to_flight(hand, stance_deg=self.stance_deg)
-            res = simulate(y13, model=self.model, t_end=self.flight_t_end)
-            landing = np.asarray(res.landing_position, dtype=float)
-            if not (res.landed and np.all(np.isfinite(landing))):
+            res = simulate_batch(y13[None], model=self.model, t_end=self.flight_t_end, **FLIGHT_INTEGRATOR)
+            landing = np.asarray(res.landing_position[0], dtype=float)
+            if not (res.landed[0] and np.all(np.isfinite(landing))):
                 raise ValueError("the flight did not land")
         except (ValueError, FloatingPointError) as err:
             parts["reward_fail"] = -self.fail_penalty
@@ -334,7 +338,7 @@ class ArmThrowEnv(gym.Env):
         self._flight = res
         info.update({f"release_{k}": v for k, v in summ.as_dict().items()})
         info.update(landing_x=float(landing[0]), landing_y=float(landing[1]),
-                    flight_time=float(res.flight_time_s))
+                    flight_time=float(res.flight_time_s[0]))
         if self.reward_mode == "target":
             miss = float(math.hypot(landing[0] - self._target[0], landing[1] - self._target[1]))
             parts["reward_miss"] = -self.miss_weight * miss
