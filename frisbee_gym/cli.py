@@ -83,6 +83,11 @@ def _simulate_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--csv", type=Path, metavar="TRAJ.csv", help="write the trajectory")
     p.add_argument("--plot", type=Path, metavar="FIG.png", help="draw the flight (Figs. 2-9 to 2-11)")
     p.add_argument("--dt", type=_finite("--dt"), default=0.01, help="trajectory sample spacing, s (0.01)")
+    p.add_argument("--method", default="dp5", choices=["dp5", "ark3"],
+                   help="integrator: dp5 (explicit Dormand-Prince 5(4), default) or ark3 (IMEX, fast at loose "
+                   "tolerances, e.g. --method ark3 --rtol 3e-3 for large batches)")
+    p.add_argument("--rtol", type=_finite("--rtol"), default=None, help="relative tolerance (default 1e-7)")
+    p.add_argument("--atol", type=_finite("--atol"), default=None, help="absolute tolerance (default rtol / 10)")
     return p
 
 
@@ -139,12 +144,19 @@ def _run_simulate(a: argparse.Namespace) -> int:
     if a.dt <= 0:
         raise CliError(f"--dt must be positive, got {a.dt}")
     ground = not a.no_ground
+    for flag, v in (("--rtol", a.rtol), ("--atol", a.atol)):
+        if v is not None and v <= 0:
+            raise CliError(f"{flag} must be positive, got {v}")
+    integ: dict = {"method": a.method}
+    if a.rtol is not None or a.atol is not None:
+        integ["rtol"] = a.rtol if a.rtol is not None else 1e-7
+        integ["atol"] = a.atol if a.atol is not None else integ["rtol"] / 10
     if a.batch is not None:
         if a.out is None:
             raise CliError("--batch needs --out RESULTS.csv")
         rel = read_releases(a.batch)
         Y0 = release_states(*rel.T)
-        res = simulate_batch(Y0, model=a.model, air=air, t_end=a.t_end, ground=ground)
+        res = simulate_batch(Y0, model=a.model, air=air, t_end=a.t_end, ground=ground, **integ)
         cols = [res.landed.astype(int), res.flight_time_s, res.range_m, res.lateral_m, res.peak_height_m,
                 res.landing_speed_m_s]
         with open(a.out, "w", newline="") as fh:
@@ -169,7 +181,7 @@ def _run_simulate(a: argparse.Namespace) -> int:
         except ValueError as e:
             raise CliError(str(e)) from None
     r = simulate(initial, model=a.model, air=air, t_end=a.t_end, ground=ground, dt_out=a.dt,
-                 loads=bool(a.plot or a.csv))
+                 loads=bool(a.plot or a.csv), **integ)
     if a.csv:
         th = r.thesis_state
         header = ("t,x,y,z,vx,vy,vz,qw,qx,qy,qz,wx,wy,wz,phi,theta,gamma,alpha")

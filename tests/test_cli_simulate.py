@@ -119,3 +119,12 @@ def test_console_script_runs_in_a_subprocess():
     p = subprocess.run([sys.executable, "-m", "frisbee_gym.cli", "simulate", "--speed", "nan"],
                        capture_output=True, text=True)
     assert p.returncode == 2 and "Traceback" not in p.stderr
+
+
+def test_method_and_tolerance_flags(capsys):
+    """--method ark3 --rtol 3e-3 (the env setting) lands within 2 cm of the tight default."""
+    fast = run_json(capsys, "--method", "ark3", "--rtol", "3e-3")
+    ref = run_json(capsys)
+    assert abs(fast["range_m"] - ref["range_m"]) < 0.02 and abs(fast["lateral_m"] - ref["lateral_m"]) < 0.02
+    assert main(["simulate", "--rtol", "-1"]) == 2
+    assert "--rtol" in capsys.readouterr().err
