@@ -41,6 +41,33 @@ def test_frames_round_trip(f2302):
     np.testing.assert_allclose(y[:6], f2302[:6] * [1, -1, -1, 1, -1, -1])
 
 
+def test_release_states_closed_form_equals_the_thesis_route():
+    """release_states builds quaternions in closed form; the reference goes through the thesis's x0 set
+    (App. A) and the one thesis->public conversion, then turns the throw about z by matrices."""
+    from frisbee_gym.physics.frames import matrix_to_quat, quat_to_matrix, rot_z
+
+    rng = np.random.default_rng(0)
+    n = 2000
+    v, w, pit, rol, aoa = (rng.uniform(0, 30, n), rng.uniform(-150, 150, n), rng.uniform(-90, 90, n),
+                           rng.uniform(-180, 180, n), rng.uniform(-90, 90, n))
+    h, dirn = rng.uniform(0, 3, n), rng.uniform(-180, 180, n)
+    th = np.radians(pit)
+    s = np.zeros((n, 12))
+    s[:, 2] = -h
+    s[:, 3] = v * np.cos(th - np.radians(aoa))
+    s[:, 5] = -v * np.sin(th - np.radians(aoa))
+    s[:, 6] = np.radians(rol)
+    s[:, 7] = th
+    s[:, 10] = w
+    ref = thesis_to_public(s)
+    np.testing.assert_allclose(release_states(v, w, pit, rol, aoa, h), ref, atol=1e-13)
+    Rz = rot_z(np.radians(dirn))
+    for k in (0, 3, 10):
+        ref[:, k:k + 3] = np.einsum("nij,nj->ni", Rz, ref[:, k:k + 3])
+    ref[:, 6:10] = matrix_to_quat(Rz @ quat_to_matrix(ref[:, 6:10]))
+    np.testing.assert_allclose(release_states(v, w, pit, rol, aoa, h, dirn), ref, atol=1e-13)
+
+
 @pytest.mark.parametrize("model", MODEL_NAMES)
 def test_two_formulations_agree(model, f2302):
     """The appendix's Euler-angle equations and the quaternion form give the same trajectory (1e-6 m)."""

@@ -225,23 +225,40 @@ def release_states(speed, spin, pitch, roll, aoa, height=1.0, direction=0.0) -> 
         raise ValueError("release speed must be >= 0 m/s")
     if np.any(h < 0):
         raise ValueError("release height must be >= 0 m")
+    # The thesis's first x0 set (App. A) mapped to the public frame in closed form: the same as
+    # thesis_to_public of [0 0 -h, v cos g, 0, -v sin g, phi, theta, 0, 0, spin, 0] (tests check it),
+    # R_pub = rot_x(phi) rot_y(-theta), q = (cos phi/2, sin phi/2, 0, 0) (x) (cos theta/2, 0, -sin theta/2, 0).
     th = np.radians(pit)
+    ph = np.radians(rol)
     gam_flight = th - np.radians(aoa_)  # flight-path angle above the horizontal
-    s = np.zeros(v.shape + (12,))
-    s[..., 2] = -h
-    s[..., 3] = v * np.cos(gam_flight)
-    s[..., 5] = -v * np.sin(gam_flight)
-    s[..., 6] = np.radians(rol)
-    s[..., 7] = th
-    s[..., 10] = w
-    y = thesis_to_public(s)
+    y = np.zeros(v.shape + (13,))
+    y[..., 2] = h
+    y[..., 3] = v * np.cos(gam_flight)
+    y[..., 5] = v * np.sin(gam_flight)
+    cp, sp = np.cos(0.5 * ph), np.sin(0.5 * ph)
+    ct, st = np.cos(0.5 * th), np.sin(0.5 * th)
+    y[..., 6] = cp * ct
+    y[..., 7] = sp * ct
+    y[..., 8] = -cp * st
+    y[..., 9] = -sp * st
+    # spin about the thesis's c3 (down), omega = spin * R_C[:, 2], then P = diag(1, -1, -1)
+    y[..., 10] = w * np.sin(th)
+    y[..., 11] = w * np.sin(ph) * np.cos(th)
+    y[..., 12] = -w * np.cos(ph) * np.cos(th)
     psi = np.radians(dirn)
     if np.any(psi != 0):
-        Rz = rot_z(psi)
-        y[..., 0:3] = np.einsum("...ij,...j->...i", Rz, y[..., 0:3])
-        y[..., 3:6] = np.einsum("...ij,...j->...i", Rz, y[..., 3:6])
-        y[..., 10:13] = np.einsum("...ij,...j->...i", Rz, y[..., 10:13])
-        y[..., 6:10] = matrix_to_quat(Rz @ quat_to_matrix(y[..., 6:10]))
+        c, s_ = np.cos(psi), np.sin(psi)
+        for k in (0, 3, 10):  # rotate positions, velocities and angular velocities about z
+            a, b = y[..., k].copy(), y[..., k + 1].copy()
+            y[..., k] = c * a - s_ * b
+            y[..., k + 1] = s_ * a + c * b
+        qw, qx, qy, qz = (y[..., k].copy() for k in range(6, 10))
+        cz, sz = np.cos(0.5 * psi), np.sin(0.5 * psi)  # (cz, 0, 0, sz) (x) q
+        y[..., 6] = cz * qw - sz * qz
+        y[..., 7] = cz * qx - sz * qy
+        y[..., 8] = cz * qy + sz * qx
+        y[..., 9] = cz * qz + sz * qw
+        y[..., 6:10] *= np.where(y[..., 6:7] < 0, -1.0, 1.0)
     return y
 
 
