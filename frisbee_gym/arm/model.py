@@ -108,25 +108,15 @@ def _deriv(t, y, tau, dp, px, pc, pn, buf, tor, M, F, B, dy):
 
 
 @njit(cache=True, nogil=True)
-def rk4(y, t, dt, n_sub, tau, dp, px, pc, pn):
-    """Advance y = (q, u, work) (13,) from t by n_sub classical RK4 steps of dt/n_sub; returns a new y.
+def rk4_into(y, t, dt, n_sub, tau, dp, px, pc, pn, buf, tor, M, F, B, k1, k2, k3, k4, yt, yc):
+    """:func:`rk4` on caller-owned scratch: the result goes into ``yc`` (13,); ``y`` is only read.
 
-    ``tau`` (6,) is held constant over the interval (zero-order hold, as an env action); ``dp`` the disc
-    parameters (``DISC_PARAMS``); ``px, pc, pn`` the torso :class:`Profile` arrays. Returns NaNs if
-    the mass matrix stops being positive definite (never seen away from theta8 = +-90 deg).
+    Scratch shapes: ``buf`` (pn.shape[0], 3), ``tor`` (18,), ``M`` (6, 6), ``F`` (6,), ``B`` (3, 3),
+    ``k1..k4, yt`` (13,). ``yc`` may be ``y`` itself (``y`` is read once, at the start).
     """
     h = dt / n_sub
-    buf = np.empty((pn.shape[0], 3))
-    tor = np.empty(18)
-    M = np.empty((6, 6))
-    F = np.empty(6)
-    B = np.empty((3, 3))
-    k1 = np.empty(13)
-    k2 = np.empty(13)
-    k3 = np.empty(13)
-    k4 = np.empty(13)
-    yt = np.empty(13)
-    yc = y.copy()
+    for i in range(13):
+        yc[i] = y[i]
     tc = t
     for _ in range(n_sub):
         _deriv(tc, yc, tau, dp, px, pc, pn, buf, tor, M, F, B, k1)
@@ -142,6 +132,20 @@ def rk4(y, t, dt, n_sub, tau, dp, px, pc, pn):
         for i in range(13):
             yc[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         tc += h
+    return None
+
+
+@njit(cache=True, nogil=True)
+def rk4(y, t, dt, n_sub, tau, dp, px, pc, pn):
+    """Advance y = (q, u, work) (13,) from t by n_sub classical RK4 steps of dt/n_sub; returns a new y.
+
+    ``tau`` (6,) is held constant over the interval (zero-order hold, as an env action); ``dp`` the disc
+    parameters (``DISC_PARAMS``); ``px, pc, pn`` the torso :class:`Profile` arrays. Returns NaNs if
+    the mass matrix stops being positive definite (never seen away from theta8 = +-90 deg).
+    """
+    yc = np.empty(13)
+    rk4_into(y, t, dt, n_sub, tau, dp, px, pc, pn, np.empty((pn.shape[0], 3)), np.empty(18), np.empty((6, 6)),
+             np.empty(6), np.empty((3, 3)), np.empty(13), np.empty(13), np.empty(13), np.empty(13), np.empty(13), yc)
     return yc
 
 

@@ -13,11 +13,20 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from frisbee_gym.arm import _generated_arm as gen
 from frisbee_gym.arm.kinematics import acceleration_start, joint_profile, torso_profile, torso_state
-from frisbee_gym.arm.model import DISC_PARAMS, hand_state, rk4, shoulder_map
+from frisbee_gym.arm.model import DISC_PARAMS, hand_state
 from frisbee_gym.arm.params import STANCE_DEG
 from frisbee_gym.arm.release import hand_to_flight
+from frisbee_gym.arm.step import (
+    FAIL_HYPEREXTENSION,
+    FAIL_NONE,
+    FAIL_NONFINITE,
+    FAIL_RANGE,
+    N_OBS,
+    control_step,
+    observe,
+    pack_params,
+)
 
 DEG = math.pi / 180.0
 # Per-joint torque limits, N m: the thesis's peaks (Sec. 4.4.3: 34 horizontal adduction, 36 adduction,
@@ -40,6 +49,9 @@ _OBS_HIGH = np.array(
     [2 * math.pi] * 6 + [100.0] * 6 + [1.0] + [math.pi] * 3 + [20.0] * 3 + [60.0] * 3 + [200.0] * 4 + [1.0] * 2,
     dtype=np.float32,
 )
+FAIL_T_MAX = 4
+_FAILURES = {FAIL_NONFINITE: "non-finite arm state", FAIL_HYPEREXTENSION: "elbow hyperextension",
+             FAIL_RANGE: "joint out of range", FAIL_T_MAX: "no release by t_max"}
 
 
 #: The flight after release is flown like FrisbeeThrow-v0's (IMEX ``ark3`` at rtol 3e-3: landing within
@@ -203,15 +215,26 @@ class ArmThrowEnv(gym.Env):
         self._target = np.zeros(2)
         self._tor = np.zeros(18)
         self._buf = np.zeros((6, 3))
-        self._kin = (np.zeros((10, 3)), np.zeros(3), np.eye(3), np.zeros(3))
-        self._obs_buf = np.zeros(28)
-        self._B = np.zeros((3, 3))
         from frisbee_gym.arm.params import grip_axes
 
         self._grip_normal = np.array(grip_axes())[:, 2]
         self._flight = None
-        self._rates = np.empty(6)
         self._reward_keys = self.reward_keys()
+        self._parts0 = dict.fromkeys(self._reward_keys, 0.0)
+        self._obs32 = np.zeros(N_OBS, dtype=np.float32)  # the jitted step writes the observation here
+        self._act = np.zeros(7)
+        self._par = self._pack()
+
+    def _pack(self) -> np.ndarray:
+        """The jitted step's constants (:func:`frisbee_gym.arm.step.pack_params`); rebuilt at every reset."""
+        return pack_params(self.torque_limits, self.joint_ranges, _OBS_HIGH, self._grip_normal, self._obs_tail(),
+                           self.dt, self.effort_weight, self.limit_weight, self.hyperextension,
+                           self.range_tolerance)
+
+    def _obs_tail(self) -> tuple[float, float]:
+        if self.reward_mode == "target":
+            return (self._target[0] - 30.0) / 15.0, self._target[1] / 8.0
+        return 0.0, 0.0
 
     # --- helpers ---------------------------------------------------------------------------------
     def _torso(self, t: float) -> np.ndarray:
@@ -219,30 +242,10 @@ class ArmThrowEnv(gym.Env):
         return self._tor
 
     def _obs(self) -> np.ndarray:
-        tor = self._torso(self._t)
-        q = self._y[0:6]
-        u = self._y[6:12]
-        pos, v, R, w = self._kin
-        gen.eval_kin(q, u, tor, DISC_PARAMS, pos, v, R, w)  # hot path: one jitted call, no copies
-        spin = -float(w @ (R @ self._grip_normal))
-        o = self._obs_buf
-        o[0:12] = self._y[0:12]
-        o[12] = self._t
-        o[13:19] = tor[0:6]
-        o[19:22] = v
-        o[22:25] = w
-        o[25] = spin
-        if self.reward_mode == "target":
-            o[26] = (self._target[0] - 30.0) / 15.0
-            o[27] = self._target[1] / 8.0
-        o[~np.isfinite(o)] = 0.0  # never reached in tests; a guarantee, not a fix
-        # clip to the observation box (np.minimum/maximum: same result as np.clip, a third of its cost)
-        return np.minimum(np.maximum(o, -_OBS_HIGH), _OBS_HIGH).astype(np.float32)
-
-    def _excess(self, q: np.ndarray) -> np.ndarray:
-        lo = self.joint_ranges[:, 0]
-        hi = self.joint_ranges[:, 1]
-        return np.maximum(lo - q, 0.0) + np.maximum(q - hi, 0.0)
+        """The observation now (non-finite entries -> 0, clipped into the box), a new float32 array."""
+        p = self.torso
+        observe(self._y, self._t, self._par, DISC_PARAMS, p.x, p.c, p.n, self._obs32)
+        return self._obs32.copy()
 
     # --- gym API ---------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
@@ -260,6 +263,7 @@ class ArmThrowEnv(gym.Env):
         self._t = self.t0
         self._steps = 0
         self._flight = None
+        self._par = self._pack()
         return self._obs(), {"t": self._t}
 
     def reward_keys(self) -> tuple[str, ...]:
@@ -267,57 +271,53 @@ class ArmThrowEnv(gym.Env):
         return ("reward_effort", "reward_limits", *flight, "reward_fail")
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
-        a = np.asarray(action, dtype=float).reshape(-1)
+        a = np.asarray(action, dtype=float)
         if a.shape != (7,):
-            raise ValueError(f"action must have 7 numbers, got shape {np.shape(action)}")
-        a = np.minimum(np.maximum(a, -1.0), 1.0)  # as np.clip; NaN stays NaN here
-        a[np.isnan(a)] = 0.0  # NaN -> 0 (no torque, no release)
+            a = a.reshape(-1)
+            if a.shape != (7,):
+                raise ValueError(f"action must have 7 numbers, got shape {np.shape(action)}")
+        if a[6] > 0.0:  # the same test as on the clipped action (NaN -> 0: no release)
+            return self._release_step()
+        act = self._act
+        act[:] = a  # the kernel always gets one array type (float64, C order, writable): no recompiles
+        # control step: the numbers in one jitted call (frisbee_gym.arm.step), then the reward parts and info
+        t = self._t
+        self._steps += 1
+        self._t = self.t0 + self._steps * self.dt
+        p = self.torso
+        r_effort, r_limits, code, power = control_step(act, self._y, t, self._t, self.n_substeps, self._par,
+                                                       DISC_PARAMS, p.x, p.c, p.n, self._obs32)
+        if code == FAIL_NONE and self._steps >= self.max_steps:
+            code = FAIL_T_MAX
+        parts = self._parts0.copy()
+        parts["reward_effort"] = r_effort
+        parts["reward_limits"] = r_limits
+        if code != FAIL_NONE:
+            parts["reward_fail"] = -self.fail_penalty
+            info: dict[str, Any] = {"failure": _FAILURES[code]}
+            info.update(parts)
+        else:
+            info = parts.copy()
+        reward = 0.0
+        for v in parts.values():
+            reward += v
+        info["t"] = self._t
+        info["work"] = float(self._y[12])
+        info["joint_power"] = power  # of this step's torques at the step's end state
+        return self._obs32.copy(), float(reward), code != FAIL_NONE, False, info
+
+    def _release_step(self) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """``a[6] > 0``: release at the start of the step (its torques are unused); the disc flies to landing."""
         parts = dict.fromkeys(self._reward_keys, 0.0)
         info: dict[str, Any] = {}
-        terminated = False
-        if a[6] > 0.0:
-            terminated = True
-            info.update(self._release(parts))
-        else:
-            tau = a[:6] * self.torque_limits
-            y = rk4(self._y, self._t, self.dt, self.n_substeps, tau, DISC_PARAMS, self.torso.x, self.torso.c,
-                    self.torso.n)
-            self._steps += 1
-            self._t = self.t0 + self._steps * self.dt
-            failure = None
-            if not np.isfinite(y).all():
-                failure = "non-finite arm state"
-                y = self._y
-            self._y = y
-            q = y[:6]
-            parts["reward_effort"] = -self.effort_weight * self.dt * float(a[:6] @ a[:6])
-            excess = self._excess(q)
-            worst = excess.max()
-            parts["reward_limits"] = -self.limit_weight * self.dt * float(excess.sum()) if worst > 0 else 0.0
-            if failure is None:
-                if q[3] < -self.hyperextension:
-                    failure = "elbow hyperextension"
-                elif worst > self.range_tolerance:
-                    failure = "joint out of range"
-                elif self._steps >= self.max_steps:
-                    failure = "no release by t_max"
-            if failure is not None:
-                terminated = True
-                parts["reward_fail"] = -self.fail_penalty
-                info["failure"] = failure
+        info.update(self._release(parts))
         obs = self._obs()
         reward = 0.0
         for v in parts.values():
             reward += v
         info.update(parts)
         info.update(t=self._t, work=float(self._y[12]))
-        if a[6] <= 0.0:  # power of this step's torques at the step's end state
-            shoulder_map(self._y[0:6], self._B)
-            rates = self._rates
-            np.dot(self._B, self._y[6:9], out=rates[0:3])
-            rates[3:6] = self._y[9:12]
-            info["joint_power"] = float(np.dot(a[:6] * self.torque_limits, rates))
-        return obs, float(reward), terminated, False, info
+        return obs, float(reward), True, False, info
 
     def _release(self, parts: dict[str, float]) -> dict[str, Any]:
         from frisbee_gym.physics import simulate_batch

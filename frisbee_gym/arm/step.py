@@ -1,0 +1,184 @@
+"""One ``ArmThrow-v0`` control step (no release) as a single jitted call.
+
+:func:`control_step` does all the numbers of a step: it clips the action, integrates the arm over the
+step with :func:`frisbee_gym.arm.model.rk4_into`, and computes the effort and joint-limit reward terms,
+the failure code, the observation and the joint power. :func:`observe` is the observation alone (reset
+and release). The env (:mod:`frisbee_gym.envs.arm_throw`) only builds the reward parts and ``info``.
+Calling one compiled function instead of a dozen numpy operations saves most of a step's Python cost.
+
+Everything constant over an episode travels in one float64 vector ``par`` (:func:`pack_params`, layout
+in the ``P_*`` offsets) so that the call has few arguments to unbox. Sums are left to right, the
+observation is clipped into the box after non-finite entries are set to 0, as the env always did.
+
+numba's on-disk cache (``cache=True``) is keyed on this file only: after editing
+:mod:`frisbee_gym.arm.model`, :mod:`frisbee_gym.arm.kinematics` or the generated code, touch this file
+(or clear ``__pycache__``) so that these functions are compiled again.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from frisbee_gym.arm import _generated_arm as gen
+from frisbee_gym.arm.kinematics import torso_state
+from frisbee_gym.arm.model import rk4_into, shoulder_map
+
+N_OBS = 28
+# offsets into the parameter vector ``par``
+P_LIM = 0  # (6,) torque limits, N m
+P_LO = 6  # (6,) joint range lows, rad
+P_HI = 12  # (6,) joint range highs, rad
+P_HIGH = 18  # (28,) observation box half-widths (the float32 box's values)
+P_GRIP = 46  # (3,) disc normal in hand axes
+P_TAIL = 49  # (2,) observation entries 26-27 (the scaled target, or 0)
+P_DT = 51  # control step, s
+P_EFFORT = 52  # effort weight
+P_LIMIT = 53  # joint-limit weight
+P_HYPER = 54  # elbow hyperextension allowed, rad
+P_TOL = 55  # range tolerance, rad
+N_PAR = 56
+
+#: failure codes returned by :func:`control_step` (0 = none); the env adds "no release by t_max"
+FAIL_NONE = 0
+FAIL_NONFINITE = 1
+FAIL_HYPEREXTENSION = 2
+FAIL_RANGE = 3
+
+
+def pack_params(torque_limits, joint_ranges, obs_high, grip_normal, obs_tail, dt: float, effort_weight: float,
+                limit_weight: float, hyperextension: float, range_tolerance: float) -> np.ndarray:
+    """The ``par`` vector: joint ranges (6, 2) in rad, the other angles in rad, weights as the env has them."""
+    par = np.zeros(N_PAR)
+    jr = np.asarray(joint_ranges, dtype=float)
+    par[P_LIM:P_LIM + 6] = torque_limits
+    par[P_LO:P_LO + 6] = jr[:, 0]
+    par[P_HI:P_HI + 6] = jr[:, 1]
+    par[P_HIGH:P_HIGH + N_OBS] = obs_high
+    par[P_GRIP:P_GRIP + 3] = grip_normal
+    par[P_TAIL:P_TAIL + 2] = obs_tail
+    par[P_DT] = dt
+    par[P_EFFORT] = effort_weight
+    par[P_LIMIT] = limit_weight
+    par[P_HYPER] = hyperextension
+    par[P_TOL] = range_tolerance
+    return par
+
+
+@njit(cache=True, nogil=True)
+def _observe(y, t, par, dp, px, pc, pn, buf, tor, pos, v, R, w, out):
+    """The 28 observations at state y and time t into ``out`` (float32), as documented by the env."""
+    torso_state(t, px, pc, pn, buf, tor)
+    q = y[0:6]
+    u = y[6:12]
+    gen.eval_kin(q, u, tor, dp, pos, v, R, w)
+    g0 = par[P_GRIP]
+    g1 = par[P_GRIP + 1]
+    g2 = par[P_GRIP + 2]
+    s = 0.0
+    for i in range(3):
+        s += w[i] * (R[i, 0] * g0 + R[i, 1] * g1 + R[i, 2] * g2)
+    for i in range(N_OBS):
+        if i < 12:
+            x = y[i]
+        elif i == 12:
+            x = t
+        elif i < 19:
+            x = tor[i - 13]
+        elif i < 22:
+            x = v[i - 19]
+        elif i < 25:
+            x = w[i - 22]
+        elif i == 25:
+            x = -s
+        else:
+            x = par[P_TAIL + i - 26]
+        if not math.isfinite(x):
+            x = 0.0  # never reached in tests; a guarantee, not a fix
+        hi = par[P_HIGH + i]
+        if x > hi:
+            x = hi
+        elif x < -hi:
+            x = -hi
+        out[i] = x
+    return None
+
+
+@njit(cache=True, nogil=True)
+def observe(y, t, par, dp, px, pc, pn, out):
+    """The observation (28,) at state y (13,) and time t into ``out`` (float32)."""
+    _observe(y, t, par, dp, px, pc, pn, np.empty((pn.shape[0], 3)), np.empty(18), np.empty((10, 3)),
+             np.empty(3), np.empty((3, 3)), np.empty(3), out)
+    return None
+
+
+@njit(cache=True, nogil=True)
+def control_step(a, y, t, t_new, n_sub, par, dp, px, pc, pn, out):
+    """One control step from time t to t_new = t + dt with the action ``a`` (7,) (``a[6]`` is not read).
+
+    ``y`` (13,) = (q, u, work) is advanced in place, unless the new state has a non-finite entry (then
+    it is kept). The observation at t_new goes into ``out`` (28,) float32. Returns
+    ``(reward_effort, reward_limits, failure code, joint power)``: effort ``-w_e dt sum(a^2)`` and limits
+    ``-w_l dt sum(excess)`` (0 when no joint is out of range), with ``a`` clipped to [-1, 1] and NaN
+    read as 0; the joint power of the step's torques at the state the step ends in.
+    """
+    nb = pn.shape[0]
+    buf = np.empty((nb, 3))
+    tor = np.empty(18)
+    M = np.empty((6, 6))
+    F = np.empty(6)
+    B = np.empty((3, 3))
+    k1 = np.empty(13)
+    k2 = np.empty(13)
+    k3 = np.empty(13)
+    k4 = np.empty(13)
+    yt = np.empty(13)
+    yc = np.empty(13)
+    ac = np.empty(6)
+    tau = np.empty(6)
+    for i in range(6):
+        x = a[i]
+        if x != x:
+            x = 0.0  # NaN -> no torque
+        elif x > 1.0:
+            x = 1.0
+        elif x < -1.0:
+            x = -1.0
+        ac[i] = x
+        tau[i] = x * par[P_LIM + i]
+    rk4_into(y, t, par[P_DT], n_sub, tau, dp, px, pc, pn, buf, tor, M, F, B, k1, k2, k3, k4, yt, yc)
+    code = FAIL_NONE
+    for i in range(13):
+        if not math.isfinite(yc[i]):
+            code = FAIL_NONFINITE
+    if code == FAIL_NONE:
+        for i in range(13):
+            y[i] = yc[i]
+    dt = par[P_DT]
+    s = 0.0
+    for i in range(6):
+        s += ac[i] * ac[i]
+    r_effort = -par[P_EFFORT] * dt * s
+    total = 0.0
+    worst = 0.0
+    for i in range(6):
+        e = max(par[P_LO + i] - y[i], 0.0) + max(y[i] - par[P_HI + i], 0.0)
+        total += e
+        if e > worst:
+            worst = e
+    r_limits = -par[P_LIMIT] * dt * total if worst > 0.0 else 0.0
+    if code == FAIL_NONE:
+        if y[3] < -par[P_HYPER]:
+            code = FAIL_HYPEREXTENSION
+        elif worst > par[P_TOL]:
+            code = FAIL_RANGE
+    shoulder_map(y[0:6], B)
+    p = 0.0
+    for i in range(6):
+        r = B[i, 0] * y[6] + B[i, 1] * y[7] + B[i, 2] * y[8] if i < 3 else y[6 + i]
+        p += tau[i] * r
+    _observe(y, t_new, par, dp, px, pc, pn, buf, tor, np.empty((10, 3)), np.empty(3), np.empty((3, 3)), np.empty(3),
+             out)
+    return r_effort, r_limits, code, p
