@@ -209,3 +209,23 @@ def test_bad_input_is_named():
         simulate(Release(14, 50, 11, 0, 5), params=P)
     with pytest.raises(ValueError, match="wind"):
         Air(wind=(1.0, float("inf"), 0.0))
+
+
+@pytest.mark.parametrize("method", ["dp5", "ark3"])
+def test_extra_force_terms_act_only_when_set(method):
+    """The kernels skip the 24 extra-force terms unless some row sets one (kind flag KIND_EXTRA): a
+    constant side-force coefficient must move the landing sideways, by the same amount whether it is
+    set on every row or on one row of a batch, and zeros must leave the flight bit for bit unchanged."""
+    from frisbee_gym.physics import PARAM_INDEX
+
+    Y = release_states(14.0, 50.0, 11.0, 0.0, 5.0, 1.0)
+    P = param_matrix("hummel-long")
+    kw = dict(model="hummel-long", method=method, rtol=1e-6, atol=1e-7)
+    base = simulate_batch(Y, params=P, **kw)
+    P_side = P.copy()
+    P_side[0, PARAM_INDEX["x_S_1"]] = 0.05  # side force 0.05 q A towards e_S (left of the path)
+    side = simulate_batch(Y, params=P_side, **kw)
+    assert side.final_state[0, 1] - base.final_state[0, 1] > 0.5
+    both = simulate_batch(np.vstack([Y, Y]), params=np.vstack([P, P_side]), parallel=False, **kw)
+    assert np.array_equal(both.final_state[0], base.final_state[0])
+    assert np.array_equal(both.final_state[1], side.final_state[0])

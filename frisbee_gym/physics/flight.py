@@ -14,7 +14,7 @@ from typing import Literal
 import numpy as np
 
 from . import kernels
-from .coefficients import N_PARAMS, PARAM_INDEX, AeroModel, get_model, tables_for
+from .coefficients import EXTRA_START, N_PARAMS, PARAM_INDEX, AeroModel, get_model, tables_for
 from .disc import Air, Disc
 from .frames import Release, public_to_thesis, release_state, thesis_to_public
 from .result import BatchResult, FlightResult
@@ -97,6 +97,12 @@ def _check_params(P: np.ndarray, n: int) -> np.ndarray:
     if np.any(P[:, PARAM_INDEX["CLa"]] == 0):
         raise ValueError("params column CLa must be non-zero")
     return P
+
+
+def _kind(model: AeroModel, P: np.ndarray) -> int:
+    """The kernels' kind code: the model's, plus KIND_EXTRA if any row has extra-force terms."""
+    extra = np.any(P[:, EXTRA_START:] != 0.0)
+    return int(model.kind_code) | (kernels.KIND_EXTRA if extra else 0)
 
 
 def _check_initial(Y0: np.ndarray, ground: bool) -> np.ndarray:
@@ -237,7 +243,7 @@ def simulate_batch(
     use_parallel = (n >= PARALLEL_MIN) if parallel is None else bool(parallel)
     kern = kernels.fly_batch_parallel if use_parallel else kernels.fly_batch_serial
     meth = kernels.METHOD_ARK3 if method == "ark3" else kernels.METHOD_DP5
-    kern(Yi, P, model.kind_code, *tabs, form, meth, t_end, bool(ground), float(rtol), float(atol), float(h_max),
+    kern(Yi, P, _kind(model, P), *tabs, form, meth, t_end, bool(ground), float(rtol), float(atol), float(h_max),
          MAX_STEPS, te, out_states, out_final, out_summary)
     states = None
     if M:
@@ -338,7 +344,7 @@ def aero_loads(states: np.ndarray, params: np.ndarray | None = None,
     states = np.ascontiguousarray(np.atleast_2d(np.asarray(states, dtype=float)))
     P = param_matrix(model, disc, air) if params is None else _check_params(params, states.shape[0])
     out = np.empty((states.shape[0], 14))
-    kernels.loads_quat(states, P, model.kind_code, *tables_for(model).as_tuple(), out)
+    kernels.loads_quat(states, P, _kind(model, P), *tables_for(model).as_tuple(), out)
     return {
         "alpha": out[:, 0], "spin_parameter": out[:, 1], "lift": out[:, 2], "drag": out[:, 3],
         "roll_moment": out[:, 4], "pitch_moment": out[:, 5], "spin_moment": out[:, 6],

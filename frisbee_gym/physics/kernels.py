@@ -37,6 +37,9 @@ from .coefficients import EXTRA_START, EXTRA_V_REF, KIND_LINEAR, KIND_TABLE
 
 FORM_QUAT = 0
 FORM_EULER = 1
+#: Added to the model's kind code when any extra-force coefficient is non-zero (flight.py sets it);
+#: without it aero() skips the 24 extra terms, which every preset leaves at zero.
+KIND_EXTRA = 8
 METHOD_DP5 = 0
 METHOD_ARK3 = 1
 #: internal state of the gyroscopic split (METHOD_ARK3), see :func:`rhs_split`
@@ -207,8 +210,9 @@ def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y,
         taper = math.cos(2.0 * (aabs - ALPHA_STALL))
         a_eval = ALPHA_STALL if alpha > 0 else -ALPHA_STALL
 
-    if kind != KIND_LINEAR:
-        hold = kind == KIND_TABLE
+    base_kind = kind & 7
+    if base_kind != KIND_LINEAR:
+        hold = base_kind == KIND_TABLE
         CL = _spline1(0, a_eval, t1x, t1c, n1, hold)
         CD = _spline1(1, a_eval, t1x, t1c, n1, hold)
         CM = _spline1(2, a_eval, t1x, t1c, n1, hold)
@@ -236,7 +240,7 @@ def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y,
     dC0 = 0.0
     dC1 = 0.0
     dC2 = 0.0
-    for ax_i in range(3):
+    for ax_i in range(3 if kind & KIND_EXTRA else 0):
         b = _X0 + 8 * ax_i
         s_ = (p[b] + p[b + 1] * alpha + p[b + 2] * alpha * alpha + p[b + 3] * S + p[b + 4] * S * alpha
               + p[b + 5] * S * S + p[b + 6] * vinv + p[b + 7] * vinv * vinv)
