@@ -24,8 +24,8 @@ NOISE = 0.002
 RMS_NOISE = math.sqrt(3) * NOISE
 
 
-def _data(seed, **kw):
-    return make_flights(THESIS_LIKE[:2], noise_m=NOISE, seed=seed, n_outliers=3, rate_hz=100, t_max=2.0,
+def _data(seed, n_flights=2, **kw):
+    return make_flights(THESIS_LIKE[:n_flights], noise_m=NOISE, seed=seed, n_outliers=3, rate_hz=100, t_max=2.0,
                         gap_fraction=0.2, **kw)
 
 
@@ -54,7 +54,11 @@ def test_wind_found_and_recovered():
 
 @pytest.mark.slow
 def test_magnus_side_force_found():
-    data, _ = _data(13, extra={"x_S_S": 0.08})
+    """Three flights: with the two of the other tests (spins 50 and 54 rad/s, speeds 13.5-14 m/s) a side
+    force proportional to AdvR = d spin / 2v and one proportional to (v_ref/v)^2 are nearly collinear, and
+    which of them wins is decided by the noise (magnus in 1 of 5 seeds, measured); a third release at
+    46.5 rad/s separates them (magnus in 5 of 5: seeds 13, 21-24)."""
+    data, _ = _data(13, n_flights=3, extra={"x_S_S": 0.08})
     idn = identify(data, "hummel-long")
     assert "magnus" in idn.effects_added
     assert idn.after.rms_m < 1.15 * RMS_NOISE

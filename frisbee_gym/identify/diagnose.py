@@ -264,7 +264,8 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
                     continue
                 res = refit([*chosen, (name, e)], f"+{name}")
                 trials.append({"effect": name, "score": scores[name]["score"], "refit": True, "res": res,
-                               "ebic": ebic(res.ssr, n, res.n_parameters, n_models), "cols": None})
+                               "ebic": ebic(res.ssr, n, res.n_parameters, n_models), "cols": None,
+                               "eff": e, "n_models": n_models})
             if gen_cols:
                 sel = gen_sel
                 A = np.stack([by_col[c] for c in sel], axis=1) if sel else None
@@ -276,7 +277,25 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
                     res = refit([*chosen, ("residual", eff)], "+residual")
                     nm = math.comb(len(gen_cols), len(sel)) * n_models
                     trials.append({"effect": "residual", "score": None, "refit": True, "res": res,
-                                   "ebic": ebic(res.ssr, n, res.n_parameters, nm), "cols": sel, "eff": eff})
+                                   "ebic": ebic(res.ssr, n, res.n_parameters, nm), "cols": sel, "eff": eff,
+                                   "n_models": nm})
+            # A candidate can lose only because its fit stopped in a worse basin (the warm and fresh
+            # starts both missed). Refit every other candidate once more from the leader's solution
+            # (its initial conditions and coefficients), so the comparison is between effects, not
+            # between optimiser runs; keep whichever of its fits is better.
+            fitted = [t for t in trials if t.get("refit")]
+            if len(fitted) > 1:
+                lead = min(fitted, key=lambda t: t["ebic"])
+                for t in fitted:
+                    if t is lead:
+                        continue
+                    again = fit_flights(data, model, fit=fit_t, effects=(*(e for _, e in chosen), t["eff"]),
+                                        initial_thesis=lead["res"].initial_thesis, effect_start=start,
+                                        noise_m=sigma, coef_start=lead["res"].coefficients, progress=progress,
+                                        desc=f"+{t['effect']} (from the leader's solution)")
+                    if again.ssr < t["res"].ssr:
+                        t["res"] = again
+                        t["ebic"] = ebic(again.ssr, n, again.n_parameters, t["n_models"])
             for t in trials:  # Wald statistic of the effect's own parameters, for the report
                 if t.get("refit"):
                     v = t["res"].effects.get(t["effect"], {"params": {}, "std": {}})
