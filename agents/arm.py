@@ -40,6 +40,10 @@ SAC_HYPERPARAMETERS = dict(
     tau=0.01,
     train_freq=1,
     gradient_steps=1,
+    # SB3's default entropy weight starts at 1.0: over a 104-step episode the entropy bonus then pays
+    # more than the 10-point failure penalty, so the first SAC runs learned never to release. Start at
+    # 0.01 (still tuned automatically towards the target entropy).
+    ent_coef="auto_0.01",
     policy_kwargs=dict(net_arch=[128, 128]),
 )
 
