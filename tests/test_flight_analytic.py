@@ -81,11 +81,17 @@ def test_torque_free_wobble_frequency_is_ia_over_id_times_spin():
     np.testing.assert_allclose(spin_t, spin, rtol=1e-9)
 
 
-def test_torque_free_axis_cones_exactly_about_angular_momentum():
+#: both integrators on the exact solutions; ark3 treats the nutation term implicitly, so the torque-free
+#: cone checks its closed-form implicit solve (ark3 is 3rd order: rtol 1e-10 is its tight setting here)
+METHODS = [("dp5", 1e-11), ("ark3", 1e-10)]
+
+
+@pytest.mark.parametrize("method,rtol", METHODS)
+def test_torque_free_axis_cones_exactly_about_angular_momentum(method, rtol):
     """Exact torque-free solution: c3(t) = Rot(H, |H| t / Id) c3(0), and H is conserved."""
     y0 = _torque_free_state(40.0, tilt_rate=3.0)
     r = simulate(y0, model=zero_model(), air=Air(density=0.0), ground=False, t_end=1.0, dt_out=0.01,
-                 rtol=1e-11, atol=1e-12)
+                 rtol=rtol, atol=rtol / 10, method=method)
     w0 = y0[10:13]
     n0 = normal_up(y0)
     H = ID * (w0 - np.dot(w0, n0) * n0) + IA * np.dot(w0, n0) * n0
@@ -94,14 +100,15 @@ def test_torque_free_axis_cones_exactly_about_angular_momentum():
     for t, y in zip(r.t, r.state, strict=True):
         a = rate * t
         expected = n0 * math.cos(a) + np.cross(k, n0) * math.sin(a) + k * np.dot(k, n0) * (1 - math.cos(a))
-        np.testing.assert_allclose(normal_up(y), expected, atol=1e-8)
+        np.testing.assert_allclose(normal_up(y), expected, atol=1e-7 if method == "ark3" else 1e-8)
         n = normal_up(y)
         w = y[10:13]
         Ht = ID * (w - np.dot(w, n) * n) + IA * np.dot(w, n) * n
         np.testing.assert_allclose(Ht, H, atol=1e-10)
 
 
-def test_precession_rate_is_moment_over_ia_spin():
+@pytest.mark.parametrize("method,rtol", METHODS)
+def test_precession_rate_is_moment_over_ia_spin(method, rtol):
     """Sec. 2.3.2, M = Ia * psi_dot * spin: a constant pitch moment turns the axis steadily.
 
     Only CMo acts; no lift, no drag, g ~ 0, so the disc flies straight at constant speed and the pitch
@@ -123,7 +130,8 @@ def test_precession_rate_is_moment_over_ia_spin():
     Om = np.cross(Hs, moment * ulat) / np.dot(Hs, Hs)
     assert np.linalg.norm(Om) == pytest.approx(omega_p, rel=1e-12)
     y0[10:13] += Om
-    r = simulate(y0, model=model, params=P, ground=False, t_end=1.0, dt_out=0.01, rtol=1e-11, atol=1e-12)
+    r = simulate(y0, model=model, params=P, ground=False, t_end=1.0, dt_out=0.01, rtol=rtol, atol=rtol / 10,
+                 method=method)
     roll = np.arctan2(-normal_up(r.state)[:, 1], normal_up(r.state)[:, 2])  # > 0: right edge down
     np.testing.assert_allclose(roll, omega_p * r.t, rtol=1e-4, atol=1e-7)
     # the thesis's rule: a negative pitch moment rolls the disc to the right (Sec. 2.3.2)

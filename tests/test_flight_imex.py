@@ -10,14 +10,12 @@ tolerances checks the split's algebra, the implicit solve and the conversion of 
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
-from test_flight_analytic import AREA, IA, ID, RHO, _torque_free_state, zero_model
+from test_flight_analytic import IA, ID
 from test_flight_numerics import random_releases
 
-from frisbee_gym.physics import Air, Release, kernels, param_matrix, release_state, simulate, simulate_batch
+from frisbee_gym.physics import Release, kernels, release_state, simulate, simulate_batch
 from frisbee_gym.physics.frames import normal_up, thesis_to_public
 
 COMMON = Release(14.0, 50.0, 11.0, 0.0, 5.0, 1.0)
@@ -75,42 +73,7 @@ def test_ark3_agrees_with_dp5_at_tight_tolerance(model, f2302):
     np.testing.assert_allclose(a.flight_time_s, b.flight_time_s, atol=1e-8)
 
 
-def test_ark3_torque_free_cone_is_exact():
-    """Exact torque-free solution, c3(t) = Rot(H, |H| t / Id) c3(0): the nutation is the term the
-    method treats implicitly, so this checks the implicit solve against the closed form."""
-    y0 = _torque_free_state(40.0, tilt_rate=3.0)
-    r = simulate(y0, model=zero_model(), air=Air(density=0.0), ground=False, t_end=1.0, dt_out=0.01,
-                 rtol=1e-10, atol=1e-11, method="ark3")
-    w0 = y0[10:13]
-    n0 = normal_up(y0)
-    H = ID * (w0 - np.dot(w0, n0) * n0) + IA * np.dot(w0, n0) * n0
-    rate = np.linalg.norm(H) / ID
-    k = H / np.linalg.norm(H)
-    for t, y in zip(r.t, r.state, strict=True):
-        a = rate * t
-        expected = n0 * math.cos(a) + np.cross(k, n0) * math.sin(a) + k * np.dot(k, n0) * (1 - math.cos(a))
-        np.testing.assert_allclose(normal_up(y), expected, atol=1e-7)
-        n = normal_up(y)
-        w = y[10:13]
-        np.testing.assert_allclose(ID * (w - np.dot(w, n) * n) + IA * np.dot(w, n) * n, H, atol=1e-10)
-
-
-def test_ark3_precession_rate():
-    """Sec. 2.3.2, M = Ia * psi_dot * spin, as in test_flight_analytic, integrated by ark3."""
-    v, spin, cmo = 12.0, 60.0, -0.05
-    d = 2 * math.sqrt(AREA / math.pi)
-    moment = 0.5 * RHO * v * v * AREA * d * cmo
-    omega_p = abs(moment) / (IA * spin)
-    model = zero_model(CMo=cmo)
-    P = param_matrix(model, air=Air(gravity=1e-9))
-    y0 = release_state(Release(speed=v, spin=spin, pitch=0.0, roll=0.0, aoa=0.0, height=100.0))
-    c3 = -normal_up(y0)
-    Hs = IA * spin * c3
-    y0[10:13] += np.cross(Hs, moment * np.cross(c3, [1.0, 0.0, 0.0])) / np.dot(Hs, Hs)
-    r = simulate(y0, model=model, params=P, ground=False, t_end=1.0, dt_out=0.01, rtol=1e-10, atol=1e-11,
-                 method="ark3")
-    roll = np.arctan2(-normal_up(r.state)[:, 1], normal_up(r.state)[:, 2])
-    np.testing.assert_allclose(roll, omega_p * r.t, rtol=1e-4, atol=1e-7)
+# The exact torque-free cone and the precession rate run for both methods in test_flight_analytic.py.
 
 
 @pytest.mark.parametrize("model", ["hummel-long", "potts-crowther"])

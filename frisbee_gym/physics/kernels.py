@@ -417,6 +417,81 @@ def _hermite1(a0, d0, a1, d1, h, s):
     return (2 * s3 - 3 * s2 + 1) * a0 + (s3 - 2 * s2 + s) * h * d0 + (-2 * s3 + 3 * s2) * a1 + (s3 - s2) * h * d1
 
 
+@njit(cache=True, inline="always")
+def _apex_and_ground(z0, vz0, z1, vz1, h, peak, ground):
+    """For an accepted step of length h with heights z0 -> z1 and vertical speeds vz0 -> vz1: the new
+    peak height (the apex located on the cubic Hermite if it lies inside the step) and, if the centre of
+    mass crosses z = 0 (and ``ground``), the step fraction of the crossing by bisection, else -1."""
+    if vz0 > 0.0 and vz1 <= 0.0:  # apex inside the step
+        peak = max(peak, _hermite1(z0, vz0, z1, vz1, h, vz0 / (vz0 - vz1)))
+    peak = max(peak, z1)
+    if not (ground and z0 > 0.0 and z1 <= 0.0):
+        return peak, -1.0
+    lo = 0.0
+    hi = 1.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if _hermite1(z0, vz0, z1, vz1, h, mid) > 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return peak, 0.5 * (lo + hi)
+
+
+@njit(cache=True, inline="always")
+def _fill_from(teval, it, t_stop, out_states, y):
+    """Write ``y`` for the requested times from index ``it`` up to ``t_stop`` (NaN entries end the list);
+    returns the next index. With ``t_stop = inf`` it also fills the NaN padding with NaN."""
+    n_teval = teval.shape[0]
+    while it < n_teval and (teval[it] <= t_stop or (math.isnan(teval[it]) and t_stop == math.inf)):
+        for k in range(13):
+            out_states[it, k] = math.nan if math.isnan(teval[it]) else y[k]
+        it += 1
+    return it
+
+
+@njit(cache=True, inline="always")
+def _next_step(h, err, order, h_max):
+    """Step-size factor after an accepted step with error norm ``err`` (embedded pair of this order)."""
+    fac = 5.0 if err < 1e-10 else min(5.0, max(0.2, 0.9 * err ** (-1.0 / (order + 1))))
+    return min(h * fac, h_max)
+
+
+@njit(cache=True, inline="always")
+def _retry_step(h, err, finite, order):
+    """Shorter step after a rejected one (a quarter if it went non-finite)."""
+    if not finite or not math.isfinite(err):
+        return h * 0.25
+    return h * max(0.2, 0.9 * err ** (-1.0 / (order + 1)))
+
+
+@njit(cache=True, inline="always")
+def _land(y, f0, ynew, f1, h, s_land, tmp, n):
+    """Replace ``y`` by the dense-output state at the ground crossing (height set to exactly 0)."""
+    _hermite(y, f0, ynew, f1, h, s_land, tmp, n)
+    tmp[2] = 0.0
+    for k in range(n):
+        y[k] = tmp[k]
+
+
+@njit(cache=True, inline="always")
+def _advance(y, f0, ynew, f1, n):
+    """Accept the step: the new state and its derivative become the current ones (FSAL)."""
+    for k in range(n):
+        y[k] = ynew[k]
+        f0[k] = f1[k]
+
+
+@njit(cache=True, inline="always")
+def _summary(out, landed, t, peak, n_rhs, steps, failed, max_steps):
+    out[0] = 1.0 if landed else 0.0
+    out[1] = t
+    out[2] = peak
+    out[3] = n_rhs
+    out[4] = steps
+    out[5] = 1.0 if (failed or steps >= max_steps) else 0.0
+
+
 @njit(cache=True)
 def fly(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, atol, h_max, max_steps,
         teval, out_states, out_final, out_summary):
@@ -442,12 +517,8 @@ def fly(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, ato
     for k in range(13):
         y[k] = y0[k]
     n_teval = teval.shape[0]
-    it = 0
     t = 0.0
-    while it < n_teval and not math.isnan(teval[it]) and teval[it] <= 0.0:
-        for k in range(13):
-            out_states[it, k] = y[k]
-        it += 1
+    it = _fill_from(teval, 0, 0.0, out_states, y)
     _rhs(form, y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k1)
     n_rhs = 1
     peak = zsign * y[2]
@@ -480,14 +551,8 @@ def fly(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, ato
             if not math.isfinite(ynew[k]) or not math.isfinite(k7[k]):
                 finite = False
         err = math.sqrt(err / n)
-        if not finite or not math.isfinite(err):
-            h *= 0.25
-            if h < 1e-12:
-                failed = True
-                break
-            continue
-        if err > 1.0:
-            h *= max(0.2, 0.9 * err ** -0.2)
+        if not finite or not math.isfinite(err) or err > 1.0:
+            h = _retry_step(h, err, finite, 4)
             if h < 1e-12:
                 failed = True
                 break
@@ -499,22 +564,9 @@ def fly(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, ato
         z1 = zsign * ynew[2]
         vz0 = zsign * y[5]
         vz1 = zsign * ynew[5]
-        if vz0 > 0.0 and vz1 <= 0.0:  # apex inside the step
-            s_ap = vz0 / (vz0 - vz1)
-            peak = max(peak, _hermite1(z0, vz0, z1, vz1, h, s_ap))
-        peak = max(peak, z1)
+        peak, s_land = _apex_and_ground(z0, vz0, z1, vz1, h, peak, ground)
         t_stop = t1
-        s_land = 1.0
-        if ground and z0 > 0.0 and z1 <= 0.0:  # the centre of mass reaches the ground
-            lo = 0.0
-            hi = 1.0
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                if _hermite1(z0, vz0, z1, vz1, h, mid) > 0.0:
-                    lo = mid
-                else:
-                    hi = mid
-            s_land = 0.5 * (lo + hi)
+        if s_land >= 0.0:  # the centre of mass reaches the ground inside this step
             t_stop = t + s_land * h
             landed = True
         while it < n_teval and not math.isnan(teval[it]) and teval[it] <= t_stop:
@@ -528,49 +580,26 @@ def fly(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, ato
                     out_states[it, k] /= qn
             it += 1
         if landed:
-            _hermite(y, k1, ynew, k7, h, s_land, ytmp, n)
-            ytmp[2] = 0.0
-            for k in range(n):
-                y[k] = ytmp[k]
+            _land(y, k1, ynew, k7, h, s_land, ytmp, n)
             t = t_stop
             break
-        for k in range(n):
-            y[k] = ynew[k]
-            k1[k] = k7[k]
+        _advance(y, k1, ynew, k7, n)
         if form == FORM_QUAT:  # project back onto the unit quaternions
             qn = math.sqrt(y[6] ** 2 + y[7] ** 2 + y[8] ** 2 + y[9] ** 2)
             for k in range(6, 10):
                 y[k] /= qn
         t = t1
-        # step-size update
-        if err < 1e-10:
-            fac = 5.0
-        else:
-            fac = min(5.0, max(0.2, 0.9 * err ** -0.2))
-        h = min(h * fac, h_max)
+        h = _next_step(h, err, 4, h_max)
     if form == FORM_QUAT:
         qn = math.sqrt(y[6] ** 2 + y[7] ** 2 + y[8] ** 2 + y[9] ** 2)
         for k in range(6, 10):
             y[k] /= qn
-    # remaining requested times: hold the final (landing) state
-    while it < n_teval:
-        if math.isnan(teval[it]):
-            for k in range(13):
-                out_states[it, k] = math.nan
-        else:
-            for k in range(13):
-                out_states[it, k] = y[k]
-        it += 1
+    _fill_from(teval, it, math.inf, out_states, y)  # remaining requested times: hold the final state
     for k in range(13):
         out_final[k] = y[k]
     if form != FORM_QUAT:
         out_final[12] = 0.0
-    out_summary[0] = 1.0 if landed else 0.0
-    out_summary[1] = t
-    out_summary[2] = peak
-    out_summary[3] = n_rhs
-    out_summary[4] = steps
-    out_summary[5] = 1.0 if (failed or steps >= max_steps) else 0.0
+    _summary(out_summary, landed, t, peak, n_rhs, steps, failed, max_steps)
 
 
 @njit(cache=True, inline="always")
@@ -707,12 +736,8 @@ def fly_ark(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, t_end, ground, rtol, atol,
     ypub = np.empty(13)
     _to_split(y0, z)
     n_teval = teval.shape[0]
-    it = 0
     t = 0.0
-    while it < n_teval and not math.isnan(teval[it]) and teval[it] <= 0.0:
-        for k in range(13):
-            out_states[it, k] = y0[k]
-        it += 1
+    it = _fill_from(teval, 0, 0.0, out_states, y0)
     nx, ny, nz, om = rhs_split(z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, FE[0])
     _gyro_term(z, nx, ny, nz, om, FI[0])
     for k in range(ns):
@@ -759,14 +784,8 @@ def fly_ark(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, t_end, ground, rtol, atol,
             if not math.isfinite(znew[k]):
                 finite = False
         err = math.sqrt(err / ns)
-        if not finite or not math.isfinite(err):
-            h *= 0.25
-            if h < 1e-12:
-                failed = True
-                break
-            continue
-        if err > 1.0:
-            h *= max(0.2, 0.9 * err ** (-1.0 / 3.0))
+        if not finite or not math.isfinite(err) or err > 1.0:
+            h = _retry_step(h, err, finite, 2)
             if h < 1e-12:
                 failed = True
                 break
@@ -792,21 +811,9 @@ def fly_ark(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, t_end, ground, rtol, atol,
         z1 = znew[2]
         vz0 = z[5]
         vz1 = znew[5]
-        if vz0 > 0.0 and vz1 <= 0.0:  # apex inside the step
-            peak = max(peak, _hermite1(z0, vz0, z1, vz1, h, vz0 / (vz0 - vz1)))
-        peak = max(peak, z1)
+        peak, s_land = _apex_and_ground(z0, vz0, z1, vz1, h, peak, ground)
         t_stop = t1
-        s_land = 1.0
-        if ground and z0 > 0.0 and z1 <= 0.0:  # the centre of mass reaches the ground
-            lo = 0.0
-            hi = 1.0
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                if _hermite1(z0, vz0, z1, vz1, h, mid) > 0.0:
-                    lo = mid
-                else:
-                    hi = mid
-            s_land = 0.5 * (lo + hi)
+        if s_land >= 0.0:  # the centre of mass reaches the ground inside this step
             t_stop = t + s_land * h
             landed = True
         while it < n_teval and not math.isnan(teval[it]) and teval[it] <= t_stop:
@@ -816,34 +823,17 @@ def fly_ark(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, t_end, ground, rtol, atol,
                 out_states[it, k] = ypub[k]
             it += 1
         if landed:
-            _hermite(z, fz, znew, fn, h, s_land, zt, ns)
-            zt[2] = 0.0
-            for k in range(ns):
-                z[k] = zt[k]
+            _land(z, fz, znew, fn, h, s_land, zt, ns)
             t = t_stop
             break
-        for k in range(ns):
-            z[k] = znew[k]
-            fz[k] = fn[k]
+        _advance(z, fz, znew, fn, ns)
         t = t1
-        if err < 1e-10:
-            fac = 5.0
-        else:
-            fac = min(5.0, max(0.2, 0.9 * err ** (-1.0 / 3.0)))
-        h = min(h * fac, h_max)
+        h = _next_step(h, err, 2, h_max)
     _from_split(z, ypub)
-    while it < n_teval:
-        for k in range(13):
-            out_states[it, k] = math.nan if math.isnan(teval[it]) else ypub[k]
-        it += 1
+    _fill_from(teval, it, math.inf, out_states, ypub)
     for k in range(13):
         out_final[k] = ypub[k]
-    out_summary[0] = 1.0 if landed else 0.0
-    out_summary[1] = t
-    out_summary[2] = peak
-    out_summary[3] = n_rhs
-    out_summary[4] = steps
-    out_summary[5] = 1.0 if (failed or steps >= max_steps) else 0.0
+    _summary(out_summary, landed, t, peak, n_rhs, steps, failed, max_steps)
 
 
 @njit(cache=True, parallel=True)
