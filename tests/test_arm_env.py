@@ -127,3 +127,19 @@ def test_bad_arguments():
         e = ArmThrowEnv()
         e.reset(seed=0)
         e.step(np.zeros(3))
+
+
+def test_release_alpha_range_guard():
+    """With release_alpha_range_deg set, a release outside it fails (penalty, no flight); the
+    hand-crafted throw (alpha 2.5-12.5 deg) passes a (-10, 30) guard and fails a (20, 30) one."""
+    for rng, ok in (((-10.0, 30.0), True), ((20.0, 30.0), False)):
+        env = ArmThrowEnv(release_alpha_range_deg=rng)
+        hc = ArmHandcrafted(env)
+        r, info, _ = _episode(env, lambda o, hc=hc: hc.predict(o)[0], seed=0)
+        if ok:
+            assert "failure" not in info and info["reward_distance"] > 10.0
+        else:
+            assert "alpha" in info["failure"] and info["reward_fail"] == -env.fail_penalty
+            assert "reward_distance" not in info or info["reward_distance"] == 0.0
+    with pytest.raises(ValueError, match="release_alpha_range_deg"):
+        ArmThrowEnv(release_alpha_range_deg=(30.0, -10.0))

@@ -96,8 +96,9 @@ class ArmThrowEnv(gym.Env):
     ``reward_miss = -miss_weight * miss`` (horizontal distance of the landing point from the target, m)
     and ``reward_hit = hit_bonus`` when ``miss <= hit_radius``. On failure (no release by ``t_max``, elbow
     hyperextension beyond ``hyperextension_deg``, or a joint beyond its range by more than
-    ``range_tolerance_deg``): ``reward_fail = -fail_penalty``. The ``reward_*`` parts in ``info`` sum to
-    the reward exactly; all are finite.
+    ``range_tolerance_deg``, or, when ``release_alpha_range_deg`` is set, a release whose angle of attack
+    lies outside it): ``reward_fail = -fail_penalty``. The ``reward_*`` parts in ``info`` sum to the reward
+    exactly; all are finite.
 
     ## Starting State
     The torso profile is fixed. The joint angles and rates start at the hand-crafted reference throw's
@@ -116,7 +117,11 @@ class ArmThrowEnv(gym.Env):
     start_rate_noise=0.05, effort_weight=1.0, limit_weight=50.0, fail_penalty=10.0,
     hyperextension_deg=5.0, range_tolerance_deg=20.0, reward="distance", target_x_range=(15, 45),
     target_y_range=(-8, 8), miss_weight=1.0, hit_radius=2.0, hit_bonus=10.0, model="potts-crowther",
-    torso_speed=1.0, ij_height=1.40, flight_t_end=15.0, stance_deg=62.35)``. ``stance_deg`` turns the
+    torso_speed=1.0, ij_height=1.40, flight_t_end=15.0, stance_deg=62.35, release_alpha_range_deg=None)``.
+    ``release_alpha_range_deg`` = (low, high), e.g. (-10, 30), the P&C tables' measured range: a release
+    outside it fails instead of flying. Off by default; agents trained without it release at -40 to
+    -63 deg, where the tables are held at their end values (CD = 0.15 below -10 deg), see docs/arm.md.
+    ``stance_deg`` turns the
     thrower about the vertical (anticlockwise from above) from the thesis's N frame: with the default the
     measured release (Table 4-3) flies downrange (see ``docs/arm.md``).
 
@@ -155,6 +160,7 @@ class ArmThrowEnv(gym.Env):
         ij_height: float = 1.40,
         flight_t_end: float = 15.0,
         stance_deg: float = STANCE_DEG,
+        release_alpha_range_deg: tuple[float, float] | None = None,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
@@ -201,6 +207,13 @@ class ArmThrowEnv(gym.Env):
             raise ValueError(f"stance_deg must be finite, got {stance_deg!r}")
         self.stance_deg = float(stance_deg)
         self.flight_t_end = float(flight_t_end)
+        self.release_alpha_range = None
+        if release_alpha_range_deg is not None:
+            ar = np.asarray(release_alpha_range_deg, dtype=float)
+            if ar.shape != (2,) or not np.all(np.isfinite(ar)) or ar[0] >= ar[1]:
+                raise ValueError(f"release_alpha_range_deg must be None or (low, high) in deg, got "
+                                 f"{release_alpha_range_deg!r}")
+            self.release_alpha_range = (float(ar[0]), float(ar[1]))
         self.torso = torso_profile(ij_height=ij_height, torso_speed=torso_speed)
         self.reference = joint_profile()
         t_a = acceleration_start()
@@ -327,6 +340,10 @@ class ArmThrowEnv(gym.Env):
         info: dict[str, Any] = {"released": True, "release_t": self._t}
         try:
             y13, summ = hand_to_flight(hand, stance_deg=self.stance_deg)
+            if self.release_alpha_range is not None:
+                lo, hi = self.release_alpha_range
+                if not lo <= summ.alpha <= hi:
+                    raise ValueError(f"release alpha {summ.alpha:.1f} deg outside [{lo:g}, {hi:g}] deg")
             res = simulate_batch(y13[None], model=self.model, t_end=self.flight_t_end, **FLIGHT_INTEGRATOR)
             landing = np.asarray(res.landing_position[0], dtype=float)
             if not (res.landed[0] and np.all(np.isfinite(landing))):
