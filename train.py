@@ -50,6 +50,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     )
     p.add_argument("--wind", choices=("none", "random"), default="none", help=f"{FRISBEE} wind (default none)")
     p.add_argument("--n-envs", type=int, default=None, help="parallel envs for training (default: tuned)")
+    p.add_argument("--env-kwargs", default=None, metavar="JSON",
+                   help='more env keyword arguments as a JSON object, e.g. \'{"release_alpha_range_deg": [-10, 30]}\'')
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.add_argument("--save", default=None, help="save the trained SB3 model to this path")
     p.add_argument("--tensorboard-log", default="runs/tensorboard", help="tensorboard log dir ('' for none)")
@@ -70,15 +72,25 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         )
     if env == ARM and (args.reward is not None or args.wind != "none"):
         p.error(f"--reward and --wind apply to {FRISBEE} only")
+    extra = {}
+    if args.env_kwargs is not None:
+        try:
+            extra = json.loads(args.env_kwargs)
+        except json.JSONDecodeError as e:
+            p.error(f"--env-kwargs is not valid JSON: {e}")
+        if not isinstance(extra, dict):
+            p.error("--env-kwargs must be a JSON object")
+    args.env_kwargs = extra
     return args
 
 
 def env_kwargs(args: argparse.Namespace) -> dict[str, Any]:
-    if args.env != FRISBEE:
-        return {}
-    kw: dict[str, Any] = {"reward": args.reward or "distance"}
-    if args.wind == "random":
-        kw["wind"] = "random"
+    kw: dict[str, Any] = {}
+    if args.env == FRISBEE:
+        kw["reward"] = args.reward or "distance"
+        if args.wind == "random":
+            kw["wind"] = "random"
+    kw.update(getattr(args, "env_kwargs", None) or {})
     return kw
 
 
