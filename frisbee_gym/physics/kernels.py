@@ -107,15 +107,27 @@ _ARK_C = np.array([0.0, 0.8717330430169179988320389023871136850586, 0.6, 1.0])
 
 
 @njit(cache=True, inline="always")
+def _bisect(xs, n, x):
+    """The interval i (0..n-2) of the ascending grid xs[:n] with xs[i] <= x < xs[i + 1], clamped."""
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) >> 1
+        if x >= xs[mid]:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@njit(cache=True, inline="always")
 def _spline1(k, x, t1x, t1c, n1, hold):
     """Not-a-knot cubic spline of 1-D table k at x; outside the table it holds the end values
     (``hold``) or extrapolates with the end pieces like MATLAB's ``interp1(..., 'spline')``."""
     n = n1[k]
     if hold:
         x = min(max(x, t1x[k, 0]), t1x[k, n - 1])
-    i = 0
-    while i < n - 2 and x >= t1x[k, i + 1]:
-        i += 1
+    i = _bisect(t1x[k], n, x)
     dx = x - t1x[k, i]
     return ((t1c[k, i, 0] * dx + t1c[k, i, 1]) * dx + t1c[k, i, 2]) * dx + t1c[k, i, 3]
 
@@ -127,12 +139,8 @@ def _spline2(x, y, t2x, t2y, t2c):
     ny = t2y.shape[0]
     x = min(max(x, t2x[0]), t2x[nx - 1])
     y = min(max(y, t2y[0]), t2y[ny - 1])
-    i = 0
-    while i < nx - 2 and x >= t2x[i + 1]:
-        i += 1
-    j = 0
-    while j < ny - 2 and y >= t2y[j + 1]:
-        j += 1
+    i = _bisect(t2x, nx, x)
+    j = _bisect(t2y, ny, y)
     dx = x - t2x[i]
     dy = y - t2y[j]
     s = 0.0
