@@ -126,8 +126,12 @@ def main() -> None:
     print()
     for method in ("dp5", "ark3"):
         hl, pc = out[f"hummel-long {method}"], out[f"potts-crowther {method}"]
-        print(f"{method}: potts-crowther / hummel-long batch time: {pc['tb'] / hl['tb']:.2f}x "
-              f"(one flight: {pc['t1'] / hl['t1']:.2f}x)")
+        print(f"{method}: potts-crowther / hummel-long batch time, each at its own 1 cm tolerance: "
+              f"{pc['tb'] / hl['tb']:.2f}x (one flight: {pc['t1'] / hl['t1']:.2f}x)")
+        # the same integrator settings for both (potts-crowther's tolerance): the tables' own cost
+        t_same = timeit(lambda k=method, t=pc["tol"]: simulate_batch(Y, model="hummel-long", rtol=t, atol=t / 10,
+                                                                     method=k), rep)
+        print(f"{method}: the same at equal settings (rtol {pc['tol']:g} for both): {pc['tb'] / t_same:.2f}x")
     print(f"total benchmark time {time.perf_counter() - t0:.0f} s")
 
 
