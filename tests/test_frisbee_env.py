@@ -264,3 +264,21 @@ def test_rgb_array_render_shows_the_flight():
     assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
     assert blank.shape == frame.shape and not np.array_equal(blank, frame)  # the track is drawn
     env.close()
+
+
+def test_default_integrator_accuracy_matches_docs():
+    """docs/envs.md: the env's default integrator (ark3, rtol 3e-3) lands within 2 cm of the converged
+    flight for 99 % of uniformly random actions (0.6 mm median). Checked on 400 actions against an
+    rtol 1e-10 DP5 solution, with a little headroom for the smaller sample: median < 1.5 mm, p99 < 3 cm."""
+    from frisbee_gym.physics import simulate_batch
+
+    cfg = ThrowConfig()
+    rng = np.random.default_rng(7)
+    release = cfg.action_to_release(rng.uniform(-1, 1, (400, 5)))
+    winds = np.zeros((400, 3))
+    fast = cfg.fly(release, winds)
+    ref = simulate_batch(cfg.initial_states(release), rtol=1e-10, atol=1e-11)
+    err = np.linalg.norm(fast.final_state[:, :2] - ref.final_state[:, :2], axis=1)
+    assert np.median(err) < 1.5e-3
+    assert np.quantile(err, 0.99) < 0.03
+    assert fast.n_rhs.mean() < 250  # the point of the setting: DP5 needs ~500 for similar accuracy
