@@ -96,6 +96,10 @@ def main() -> None:
     nfev_f = frispy_flight(tol_f, tol_f * 1e-2)[1]
     err_f = np.linalg.norm(frispy_flight(tol_f, tol_f * 1e-2)[0] - ref_f)
 
+    rng = np.random.default_rng(0)
+    n = a.n_batch
+    Y = release_states(14.0 + rng.normal(0, 0.5, n), 50.0 + rng.normal(0, 2, n), 11.0 + rng.normal(0, 1, n),
+                       rng.normal(0, 2, n), 5.0 + rng.normal(0, 1, n), 1.0)
     out = {}
     for model, method in (("hummel-long", "dp5"), ("potts-crowther", "dp5"), ("hummel-long", "ark3"),
                           ("potts-crowther", "ark3")):
@@ -103,11 +107,7 @@ def main() -> None:
         tol = loosest(lambda t, m=model, k=method: ours_flight(t, m, k), ref)
         err = np.linalg.norm(ours_flight(tol, model, method)[0] - ref)
         t1 = timeit(lambda m=model, t=tol, k=method: ours_flight(t, m, k), 200 * rep)
-        rng = np.random.default_rng(0)
-        n = a.n_batch
-        Y = release_states(14.0 + rng.normal(0, 0.5, n), 50.0 + rng.normal(0, 2, n), 11.0 + rng.normal(0, 1, n),
-                           rng.normal(0, 2, n), 5.0 + rng.normal(0, 1, n), 1.0)
-        tb = timeit(lambda m=model, t=tol, Y=Y, k=method: simulate_batch(Y, model=m, rtol=t, atol=t / 10,
+        tb = timeit(lambda m=model, t=tol, k=method: simulate_batch(Y, model=m, rtol=t, atol=t / 10,
                                                                            method=k), rep)
         out[f"{model} {method}"] = dict(tol=tol, err=err, t1=t1, tb=tb, nfev=ours_flight(tol, model, method)[1])
 

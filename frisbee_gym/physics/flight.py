@@ -25,7 +25,6 @@ RTOL = 1e-7
 ATOL = 1e-8
 #: Largest step, s, per integrator (``method``). DP5's is 0.05 s; the IMEX method's step is set by
 #: accuracy alone (see :mod:`.kernels`), capped so that apex and landing stay well resolved.
-H_MAX = 0.05
 H_MAX_METHOD = {"dp5": 0.05, "ark3": 0.5}
 MAX_STEPS = 200_000
 #: Above this many flights the batch runs on all cores (numba prange).
