@@ -21,7 +21,8 @@ picks, SINDy-style) and keeps the one that lowers the extended Bayesian informat
     EBIC = n ln(SSR / n) + k ln n + 2 ln C,
 
 n the number of residuals, k the number of parameters, C the number of candidate models of that size
-considered (Chen & Chen 2008: guards against picking the best of many by chance), provided a refit
+considered (Chen & Chen 2008: guards against picking the best of many by chance; the generic residual
+must beat the best named effect by :data:`GENERIC_MARGIN`, "strong" evidence), provided a refit
 without it, started from the trial's solution, does not do as well (so an improvement that only came
 from converging better elsewhere brings in nothing). Rounds repeat until no candidate passes; the
 residual whiteness is reported before and after. On data the declared model
@@ -43,6 +44,8 @@ from .effects import LIBRARY, Effect, residual_effect, residual_library
 from .fit import FitResult, Problem, fit_flights, parse_fit
 
 AXES = ("drag", "lift", "side")
+#: EBIC units by which the generic residual must beat the best named effect to be chosen instead of it.
+GENERIC_MARGIN = 6.0
 
 
 def aero_axes(states: np.ndarray, params: np.ndarray) -> np.ndarray:
@@ -302,6 +305,14 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
                     t["wald"] = sum((v["params"][q] / max(v["std"][q], 1e-300)) ** 2 for q in v["params"])
             fitted = [t for t in trials if t.get("refit")]
             best = min(fitted, key=lambda t: t["ebic"]) if fitted else None
+            if best is not None and best["effect"] == "residual":
+                # the generic residual is a catch-all of free terms: it displaces a named (physical,
+                # one- to three-parameter) effect only on strong evidence, an EBIC lower by more than
+                # GENERIC_MARGIN (Kass & Raftery 1995: a BIC difference of 6-10 is "strong")
+                named = [t for t in fitted if t["effect"] != "residual"]
+                rival = min(named, key=lambda t: t["ebic"]) if named else None
+                if rival is not None and rival["ebic"] < best["ebic"] + GENERIC_MARGIN:
+                    best = rival
             if best is not None and best["ebic"] < e0:
                 # likelihood-ratio check against a refit WITHOUT the effect from the trial's solution: an
                 # improvement that only came from converging better elsewhere must not bring in an effect
