@@ -130,3 +130,26 @@ def test_table_extrapolation_modes_agree_on_thesis_flights():
     b = simulate(COMMON_THROW, model=spline)
     assert a.range_m == pytest.approx(b.range_m, rel=0.01)
     assert a.t_land == pytest.approx(b.t_land, rel=0.01)
+
+
+@pytest.mark.parametrize("hold", [True, False])
+def test_table_splines_are_matlab_not_a_knot_splines_of_the_data_files(hold):
+    """The kernels' CL, CD, CM (one interval search on the union of the three tables' knots) against
+    scipy's not-a-knot CubicSpline built independently from each data file: equal to rounding inside
+    each table's own range; outside it, the end value ('hold') or the end cubic ('spline', interp1)."""
+    from importlib import resources
+
+    from scipy.interpolate import CubicSpline
+
+    from frisbee_gym.physics import kernels
+    from frisbee_gym.physics.coefficients import potts_crowther_tables
+
+    t = potts_crowther_tables()
+    x = np.concatenate([np.linspace(-0.4, 0.8, 4001), t.t1x[0, : t.n1[0]], t.t1x[:, t.n1[0]:].ravel()])
+    got = np.array([kernels._spline3(v, t.t1x, t.t1c, t.n1, hold) for v in x])
+    for k, name in enumerate(("CL", "CD", "CM")):
+        text = resources.files("frisbee_gym").joinpath("data", f"potts_crowther_{name}.txt").read_text()
+        raw = np.loadtxt(text.splitlines(), comments="#")
+        cs = CubicSpline(raw[:, 0], raw[:, 1], bc_type="not-a-knot")
+        xe = np.clip(x, raw[0, 0], raw[-1, 0]) if hold else x
+        assert np.abs(got[:, k] - cs(xe)).max() < 1e-12 * max(1.0, np.abs(cs(xe)).max()), name

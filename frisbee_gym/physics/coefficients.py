@@ -167,9 +167,13 @@ CRR_ALPHA = np.array([
 class SplineTables:
     """Piecewise-polynomial form of the P&C tables, in the arrays the numba kernels read.
 
-    ``t1x[k, :n1[k]]`` are the breakpoints of 1-D table k (0 CL, 1 CD, 2 CM); ``t1c[k, i, p]`` the
-    coefficient of ``(x - x_i)^(3-p)`` on interval i. ``t2x`` (alpha) and ``t2y`` (AdvR, ascending) are
-    the CRr grid; ``t2c[i, j, p, q]`` the coefficient of ``dx^(3-p) dy^(3-q)`` on cell (i, j).
+    The three 1-D tables (0 CL, 1 CD, 2 CM) share one breakpoint grid, the union of their own knots,
+    so that the kernels find the interval once for all three: ``t1x[k, :n1[k]]`` (equal rows) are the
+    breakpoints, ``t1x[k, n1[k]:n1[k] + 2]`` table k's own measured range (where "hold" clamps it), and
+    ``t1c[k, i, p]`` the coefficient of ``(x - x_i)^(3-p)`` on interval i. Each table's spline is built
+    on its own knots first and then re-expanded about the extra breakpoints, which leaves every
+    polynomial piece unchanged. ``t2x`` (alpha) and ``t2y`` (AdvR, ascending) are the CRr
+    grid; ``t2c[i, j, p, q]`` the coefficient of ``dx^(3-p) dy^(3-q)`` on cell (i, j).
     """
 
     t1x: np.ndarray
@@ -188,21 +192,27 @@ def _cardinal(x: np.ndarray) -> np.ndarray:
     return CubicSpline(x, np.eye(len(x)), axis=0, bc_type="not-a-knot").c
 
 
+def _on_grid(cs: CubicSpline, grid: np.ndarray) -> np.ndarray:
+    """The pieces of cubic spline ``cs`` re-expanded about every point of ``grid`` (a refinement of
+    its own knots): (len(grid) - 1, 4) coefficients of ``(x - grid[j])^(3-p)``."""
+    out = np.empty((len(grid) - 1, 4))
+    for j, u in enumerate(grid[:-1]):
+        i = min(max(int(np.searchsorted(cs.x, u, side="right")) - 1, 0), len(cs.x) - 2)
+        a, b, c, d = cs.c[:, i]
+        h = u - cs.x[i]  # Taylor shift of the piece on interval i to the new left end u
+        out[j] = (a, 3 * a * h + b, (3 * a * h + 2 * b) * h + c, ((a * h + b) * h + c) * h + d)
+    return out
+
+
 @lru_cache(maxsize=1)
 def potts_crowther_tables() -> SplineTables:
     """The P&C tables as not-a-knot splines, exactly as MATLAB's ``interp1``/``interp2`` 'spline' build them."""
     raw = [_load(f"potts_crowther_{k}.txt") for k in ("CL", "CD", "CM")]
-    nmax = max(len(r) for r in raw)
-    t1x = np.zeros((3, nmax))
-    t1c = np.zeros((3, nmax - 1, 4))
-    n1 = np.zeros(3, dtype=np.int64)
-    for k, r in enumerate(raw):
-        cs = CubicSpline(r[:, 0], r[:, 1], bc_type="not-a-knot")
-        n = len(r)
-        n1[k] = n
-        t1x[k, :n] = r[:, 0]
-        t1x[k, n:] = r[-1, 0]
-        t1c[k, : n - 1, :] = cs.c.T
+    grid = np.unique(np.concatenate([r[:, 0] for r in raw]))
+    n = len(grid)
+    t1x = np.array([np.concatenate([grid, [r[0, 0], r[-1, 0]]]) for r in raw])
+    t1c = np.stack([_on_grid(CubicSpline(r[:, 0], r[:, 1], bc_type="not-a-knot"), grid) for r in raw])
+    n1 = np.full(3, n, dtype=np.int64)
     z = _load("potts_crowther_CRr_6x22.txt")  # rows AdvR (2 ... 0), columns alpha
     if z.shape != (len(CRR_ADVR), len(CRR_ALPHA)):
         raise ValueError(f"CRr table has shape {z.shape}, expected 6x22")
@@ -222,7 +232,7 @@ def potts_crowther_tables() -> SplineTables:
 def dummy_tables() -> SplineTables:
     """Placeholder tables for linear models (the kernels never read them)."""
     return SplineTables(
-        t1x=np.zeros((3, 2)), t1c=np.zeros((3, 1, 4)), n1=np.full(3, 2, dtype=np.int64),
+        t1x=np.zeros((3, 4)), t1c=np.zeros((3, 1, 4)), n1=np.full(3, 2, dtype=np.int64),
         t2x=np.zeros(2), t2y=np.zeros(2), t2c=np.zeros((1, 1, 4, 4)),
     )
 

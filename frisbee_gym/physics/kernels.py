@@ -121,15 +121,35 @@ def _bisect(xs, n, x):
 
 
 @njit(cache=True, inline="always")
-def _spline1(k, x, t1x, t1c, n1, hold):
-    """Not-a-knot cubic spline of 1-D table k at x; outside the table it holds the end values
-    (``hold``) or extrapolates with the end pieces like MATLAB's ``interp1(..., 'spline')``."""
-    n = n1[k]
+def _spline3(x, t1x, t1c, n1, hold):
+    """CL, CD, CM: the not-a-knot cubic splines of the 1-D tables at x, on their shared breakpoint grid
+    (:class:`~frisbee_gym.physics.coefficients.SplineTables`). Outside its own measured range a table
+    holds its end value (``hold``) or extrapolates with its end piece like MATLAB's
+    ``interp1(..., 'spline')``. The interval is found once for all three."""
+    n = n1[0]
+    xc = x
     if hold:
-        x = min(max(x, t1x[k, 0]), t1x[k, n - 1])
-    i = _bisect(t1x[k], n, x)
-    dx = x - t1x[k, i]
-    return ((t1c[k, i, 0] * dx + t1c[k, i, 1]) * dx + t1c[k, i, 2]) * dx + t1c[k, i, 3]
+        xc = min(max(x, t1x[0, 0]), t1x[0, n - 1])
+    i = _bisect(t1x[0], n, xc)
+    cl = 0.0
+    cd = 0.0
+    cm = 0.0
+    for k in range(3):
+        xk = xc
+        ik = i
+        if hold:
+            xk = min(max(x, t1x[k, n]), t1x[k, n + 1])  # table k's own range
+            if xk != xc:
+                ik = _bisect(t1x[0], n, xk)
+        dx = xk - t1x[0, ik]
+        v = ((t1c[k, ik, 0] * dx + t1c[k, ik, 1]) * dx + t1c[k, ik, 2]) * dx + t1c[k, ik, 3]
+        if k == 0:
+            cl = v
+        elif k == 1:
+            cd = v
+        else:
+            cm = v
+    return cl, cd, cm
 
 
 @njit(cache=True, inline="always")
@@ -221,9 +241,7 @@ def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y,
     base_kind = kind & 7
     if base_kind != KIND_LINEAR:
         hold = base_kind == KIND_TABLE
-        CL = _spline1(0, a_eval, t1x, t1c, n1, hold)
-        CD = _spline1(1, a_eval, t1x, t1c, n1, hold)
-        CM = _spline1(2, a_eval, t1x, t1c, n1, hold)
+        CL, CD, CM = _spline3(a_eval, t1x, t1c, n1, hold)
         # CRr(alpha, AdvR), interp2 spline. Mirror symmetry makes the roll moment odd in spin; below
         # the first measured spin row (AdvR = 0.17) it is faded linearly to zero at zero spin, so it
         # stays continuous (the table's AdvR = 0 row, |CRr| <= 0.002, contradicts that symmetry).
