@@ -53,16 +53,18 @@ def test_wind_found_and_recovered():
 
 
 @pytest.mark.slow
-def test_magnus_side_force_found():
+@pytest.mark.parametrize("seed", [13, 21])
+def test_magnus_side_force_found_alone(seed):
     """Three flights: with the two of the other tests (spins 50 and 54 rad/s, speeds 13.5-14 m/s) a side
     force proportional to AdvR = d spin / 2v and one proportional to (v_ref/v)^2 are nearly collinear, and
     which of them wins is decided by the noise (magnus in 1 of 5 seeds, measured); a third release at
     46.5 rad/s separates them (magnus in 5 of 5: seeds 13, 21-24). Seed 13 also needs the generic residual's
     margin (diagnose.GENERIC_MARGIN): its four free terms came within 2.8 EBIC of magnus and, without the
-    margin, took its place (seen with a fresh install of the same pinned ranges)."""
-    data, _ = _data(13, n_flights=3, extra={"x_S_S": 0.08})
+    margin, took its place (seen with a fresh install of the same pinned ranges). With seed 21 the forward
+    rounds add the residual, spin_lift and magnus; the backward pass leaves magnus alone."""
+    data, _ = _data(seed, n_flights=3, extra={"x_S_S": 0.08})
     idn = identify(data, "hummel-long")
-    assert "magnus" in idn.effects_added
+    assert idn.effects_added == ["magnus"]
     assert idn.after.rms_m < 1.15 * RMS_NOISE
     p, s = idn.after.effects["magnus"]["params"]["CS_S"], idn.after.effects["magnus"]["std"]["CS_S"]
     assert abs(p - 0.08) < 5 * s + 0.01

@@ -25,7 +25,8 @@ considered (Chen & Chen 2008: guards against picking the best of many by chance;
 must beat the best named effect by :data:`GENERIC_MARGIN`, "strong" evidence), provided a refit
 without it, started from the trial's solution, does not do as well (so an improvement that only came
 from converging better elsewhere brings in nothing). Rounds repeat until no candidate passes; the
-residual whiteness is reported before and after. On data the declared model
+residual whiteness is reported before and after. A backward pass then drops any added effect that
+the later ones made redundant (EBIC no higher without it). On data the declared model
 explains to the noise, no candidate gains more than chance and nothing is added.
 """
 
@@ -183,6 +184,8 @@ class Identification:
     rounds: list[dict]
     model: str
     fit: tuple[str, ...]
+    #: effects the backward pass removed again: ``{"effect", "ebic_with", "ebic_without"}`` in order
+    dropped: list[dict] = field(default_factory=list)
 
 
 def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[str, ...] | None = None,
@@ -209,7 +212,7 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
                        spin_guess=spin_guess)
     say(f"declared model: rms {1e3 * base.rms_m:.2f} mm ({base.nfev} evaluations, {base.wall_s:.1f} s)")
     diag0 = diagnose(base, data, sigma=sigma)
-    current, added, rounds = base, [], []
+    current, added, rounds, dropped = base, [], [], []
     start: dict[str, dict[str, float]] = {}
 
     def refit(names_cols: list[tuple[str, Effect]], desc: str) -> FitResult:
@@ -344,10 +347,42 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
             start = {k: dict(v["params"]) for k, v in current.effects.items()}
             say(f"round {rnd + 1}: added {name} (EBIC {e0:.1f} -> {best['ebic']:.1f}), "
                 f"rms {1e3 * current.rms_m:.2f} mm")
+        current, added, chosen, dropped = _backward(data, model, fit_t, sigma, current, added, chosen, start,
+                                                    progress, say)
     diag1 = diagnose(current, data, sigma=sigma)
     return Identification(before=base, after=current, effects_added=added, data=data, sigma_m=sigma,
                           diagnostics_before=diag0, diagnostics_after=diag1, rounds=rounds,
-                          model=model if isinstance(model, str) else model.name, fit=fit_t)
+                          model=model if isinstance(model, str) else model.name, fit=fit_t, dropped=dropped)
+
+
+def _backward(data, model, fit_t, sigma, current, added, chosen, start, progress, say):
+    """Backward elimination after the forward rounds: an effect added early can be made redundant by
+    later ones (a generic side force, then the named magnus force that explains it). Refit without each
+    added effect in turn, from the current solution; drop the one whose removal gives the lowest EBIC if
+    that is no higher than with it; repeat while two or more remain."""
+    dropped = []
+    while len(chosen) >= 2:
+        n = current.n_residuals
+        e_full = ebic(current.ssr, n, current.n_parameters)
+        best = None
+        for i, (name, _) in enumerate(chosen):
+            rest = chosen[:i] + chosen[i + 1:]
+            res = fit_flights(data, model, fit=fit_t, effects=tuple(e for _, e in rest),
+                              initial_thesis=current.initial_thesis, effect_start=start, noise_m=sigma,
+                              coef_start=current.coefficients, progress=progress, desc=f"-{name}")
+            e_r = ebic(res.ssr, n, res.n_parameters)
+            if e_r <= e_full and (best is None or e_r < best[0]):
+                best = (e_r, i, res)
+        if best is None:
+            break
+        e_r, i, res = best
+        name = chosen[i][0]
+        say(f"backward: dropped {name} (EBIC {e_full:.1f} -> {e_r:.1f} without it), rms {1e3 * res.rms_m:.2f} mm")
+        dropped.append({"effect": name, "ebic_with": e_full, "ebic_without": e_r})
+        chosen = chosen[:i] + chosen[i + 1:]
+        added = [a for a in added if a != name]
+        current = res
+    return current, added, chosen, dropped
 
 
 def _problem_of(res: FitResult, data: FlightSet, model, fit_t, chosen, start) -> tuple[Problem, np.ndarray]:

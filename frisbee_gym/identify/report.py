@@ -102,6 +102,7 @@ def build_report(idn: Identification, model) -> dict:
         "diagnostics_before": diag(idn.diagnostics_before),
         "diagnostics_after": diag(idn.diagnostics_after),
         "selection_rounds": rounds,
+        "dropped_by_backward_pass": list(idn.dropped),
         "converged": bool(a.success and b.success),
         "message": a.message,
         "evaluations": int(a.nfev + b.nfev),
