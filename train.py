@@ -54,7 +54,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                    help='more env keyword arguments as a JSON object, e.g. \'{"release_alpha_range_deg": [-10, 30]}\'')
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.add_argument("--save", default=None, help="save the trained SB3 model to this path")
-    p.add_argument("--tensorboard-log", default="runs/tensorboard", help="tensorboard log dir ('' for none)")
+    p.add_argument("--tensorboard-log", default=None,
+                   help="tensorboard log dir ('' for none; default runs/tensorboard when tensorboard is installed)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
     if args.eval_episodes < 1:
@@ -104,7 +105,12 @@ def make_agent(name: str, args: argparse.Namespace, kwargs: dict[str, Any], prog
     if name in ("ppo", "sac"):
         from agents.sb3 import train
 
-        tb = args.tensorboard_log or None
+        tb = args.tensorboard_log
+        if tb is None:  # the default: log only if the optional tensorboard package is there
+            import importlib.util
+
+            tb = "runs/tensorboard" if importlib.util.find_spec("tensorboard") is not None else None
+        tb = tb or None
         model = train(
             name,
             args.env,

@@ -76,25 +76,17 @@ def test_train_script_json_for_each_cheap_algo(capsys):
 
 
 def test_train_script_ppo_and_sac_smoke(tmp_path):
+    import importlib.util
+
+    has_tb = importlib.util.find_spec("tensorboard") is not None  # a dev extra: logs only where installed
+    tb_args = ["--tensorboard-log", str(tmp_path / "tb")] if has_tb else []
     out = train_script.run(
-        [
-            "--algo",
-            "ppo",
-            "--timesteps",
-            "512",
-            "--eval-episodes",
-            "8",
-            "--json",
-            "--n-envs",
-            "16",
-            "--tensorboard-log",
-            str(tmp_path / "tb"),
-            "--save",
-            str(tmp_path / "ppo.zip"),
-        ]
+        ["--algo", "ppo", "--timesteps", "512", "--eval-episodes", "8", "--json", "--n-envs", "16", *tb_args,
+         "--save", str(tmp_path / "ppo.zip")]
     )
     assert np.isfinite(out["mean_reward"]) and (tmp_path / "ppo.zip").exists()
-    assert any((tmp_path / "tb").iterdir())
+    if has_tb:
+        assert any((tmp_path / "tb").iterdir())
     model = train("sac", timesteps=200, n_envs=4, progress=False, hyperparams=dict(learning_starts=50))
     ev = evaluate(model, n_episodes=4)
     assert np.isfinite(ev.mean_reward)
