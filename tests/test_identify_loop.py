@@ -53,7 +53,7 @@ def test_wind_found_and_recovered():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", [13, 21])
+@pytest.mark.parametrize("seed", [13, 21, 26])
 def test_magnus_side_force_found_alone(seed):
     """Three flights: with the two of the other tests (spins 50 and 54 rad/s, speeds 13.5-14 m/s) a side
     force proportional to AdvR = d spin / 2v and one proportional to (v_ref/v)^2 are nearly collinear, and
@@ -61,7 +61,9 @@ def test_magnus_side_force_found_alone(seed):
     46.5 rad/s separates them (magnus in 5 of 5: seeds 13, 21-24). Seed 13 also needs the generic residual's
     margin (diagnose.GENERIC_MARGIN): its four free terms came within 2.8 EBIC of magnus and, without the
     margin, took its place (seen with a fresh install of the same pinned ranges). With seed 21 the forward
-    rounds add the residual, spin_lift and magnus; the backward pass leaves magnus alone."""
+    rounds add the residual, spin_lift and magnus; the swap and the backward pass leave magnus alone.
+    With seed 26 magnus's linearised score ranks it out of the round's refits; the swap puts it in the
+    generic residual's place."""
     data, _ = _data(seed, n_flights=3, extra={"x_S_S": 0.08})
     idn = identify(data, "hummel-long")
     assert idn.effects_added == ["magnus"]

@@ -25,8 +25,9 @@ considered (Chen & Chen 2008: guards against picking the best of many by chance;
 must beat the best named effect by :data:`GENERIC_MARGIN`, "strong" evidence), provided a refit
 without it, started from the trial's solution, does not do as well (so an improvement that only came
 from converging better elsewhere brings in nothing). Rounds repeat until no candidate passes; the
-residual whiteness is reported before and after. A backward pass then drops any added effect that
-the later ones made redundant (EBIC no higher without it). On data the declared model
+residual whiteness is reported before and after. Then a named effect may take the generic residual's
+place (within the margin), and a backward pass drops any added effect that the later ones made
+redundant (EBIC no higher without it). On data the declared model
 explains to the noise, no candidate gains more than chance and nothing is added.
 """
 
@@ -184,7 +185,8 @@ class Identification:
     rounds: list[dict]
     model: str
     fit: tuple[str, ...]
-    #: effects the backward pass removed again: ``{"effect", "ebic_with", "ebic_without"}`` in order
+    #: effects the swap and backward pass removed again, in order: ``{"effect", "ebic_with", "ebic_without"}``
+    #: (and ``"replaced_by"`` for a swap)
     dropped: list[dict] = field(default_factory=list)
 
 
@@ -356,11 +358,40 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
 
 
 def _backward(data, model, fit_t, sigma, current, added, chosen, start, progress, say):
-    """Backward elimination after the forward rounds: an effect added early can be made redundant by
-    later ones (a generic side force, then the named magnus force that explains it). Refit without each
-    added effect in turn, from the current solution; drop the one whose removal gives the lowest EBIC if
-    that is no higher than with it; repeat while two or more remain."""
+    """After the forward rounds. First a swap: if the generic residual was chosen, each unchosen named
+    effect is fitted in its place, and the best one replaces it when its EBIC is within
+    :data:`GENERIC_MARGIN` of the residual's (the same preference as in the rounds, for named effects
+    whose linearised score had ranked them out of a refit). Then backward elimination: an effect added
+    early can be made redundant by later ones (a generic side force, then the named magnus force that
+    explains it). Refit without each added effect in turn, from the current solution; drop the one whose
+    removal gives the lowest EBIC if that is no higher than with it; repeat while two or more remain."""
     dropped = []
+    names = [c for c, _ in chosen]
+    if "residual" in names:
+        # the generic residual was chosen while some named effect was never refitted (its linearised score
+        # ranked it out) or lost by less than the margin: try each unchosen named effect in its place
+        i = names.index("residual")
+        n = current.n_residuals
+        e_cur = ebic(current.ssr, n, current.n_parameters)
+        swap = None
+        for name, eff in LIBRARY.items():
+            if name in names:
+                continue
+            trial = chosen[:i] + [(name, eff)] + chosen[i + 1:]
+            res = fit_flights(data, model, fit=fit_t, effects=tuple(e for _, e in trial),
+                              initial_thesis=current.initial_thesis, effect_start=start, noise_m=sigma,
+                              coef_start=current.coefficients, progress=progress, desc=f"residual -> {name}")
+            e_s = ebic(res.ssr, n, res.n_parameters)
+            if e_s < e_cur + GENERIC_MARGIN and (swap is None or e_s < swap[0]):
+                swap = (e_s, name, trial, res)
+        if swap is not None:
+            e_s, name, trial, res = swap
+            say(f"swap: {name} in place of the generic residual (EBIC {e_cur:.1f} -> {e_s:.1f}), "
+                f"rms {1e3 * res.rms_m:.2f} mm")
+            dropped.append({"effect": "residual", "ebic_with": e_cur, "ebic_without": e_s, "replaced_by": name})
+            chosen = trial
+            added = [name if a == "residual" else a for a in added]
+            current = res
     while len(chosen) >= 2:
         n = current.n_residuals
         e_full = ebic(current.ssr, n, current.n_parameters)
