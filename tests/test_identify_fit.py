@@ -69,3 +69,19 @@ def test_recovers_coefficients_and_initial_conditions():
     s_true = public_to_thesis(truth.initial)
     for j in range(6):
         assert np.all(np.abs(res.initial_thesis[:, j] - s_true[:, j]) < 5 * res.initial_std[:, j] + 1e-4), j
+
+
+def test_a_fit_that_runs_out_of_evaluations_says_so():
+    """The declared model on flights with an undeclared wind cannot reach the noise. With a small cap,
+    Levenberg-Marquardt stops on it, and the result must not claim convergence just because the robust
+    polish after it changed chi^2 little. The same data with the wind effect and the default cap
+    converge."""
+    from frisbee_gym.identify.data import flag_outliers
+
+    data, truth = make_flights(THESIS_LIKE[:2], noise_m=0.002, seed=41, rate_hz=50, t_max=1.5, wind=(2.0, -1.5, 0.0))
+    data = flag_outliers(data)
+    s0 = public_to_thesis(truth.initial)
+    capped = fit_flights(data, "hummel-long", initial_thesis=s0, max_nfev=4)
+    assert not capped.success and "max_nfev" in capped.message
+    full = fit_flights(data, "hummel-long", effects=(WIND,), initial_thesis=s0)
+    assert full.success and full.message.startswith("converged")

@@ -389,9 +389,16 @@ def _solve(prob: Problem, sigma: float, max_nfev: int, chi2_tol: float, bar, rob
     nfev += sol.nfev
     if 2.0 * sol.cost / s2 <= hist[0] + 1e-9:
         u = sol.x
-    if sol.status == -2 or sol.status > 0:
-        success = success or sol.status in (-2, 1, 2, 3, 4)
+    # A robust polish that stops on a small change cannot vouch for a main fit that ran out of evaluations:
+    # LM can crawl along a curved valley (wind against the initial conditions), where one step changes
+    # chi^2 little. Such a fit stays "not converged".
+    if not success:
+        message = f"not converged: Levenberg-Marquardt reached max_nfev = {max_nfev}"
+    elif sol.status == -2 or sol.status > 0:
         message = f"converged: chi^2 = SSR/sigma^2 changes by < {chi2_tol:g}"
+    else:
+        success = False
+        message = f"not converged: the robust polish stopped ({sol.message})"
     return u, nfev, counter[0], success, message
 
 

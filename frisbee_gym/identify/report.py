@@ -103,7 +103,10 @@ def build_report(idn: Identification, model) -> dict:
         "diagnostics_after": diag(idn.diagnostics_after),
         "selection_rounds": rounds,
         "dropped_by_backward_pass": list(idn.dropped),
-        "converged": bool(a.success and b.success),
+        # the final model's fit; the declared model's often runs out of evaluations on data it cannot
+        # explain (it crawls while trying to absorb the missing effect), so it is reported apart
+        "converged": bool(a.success),
+        "converged_before": bool(b.success),
         "message": a.message,
         "evaluations": int(a.nfev + b.nfev),
         "wall_s": float(a.wall_s + b.wall_s),
