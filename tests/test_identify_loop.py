@@ -47,9 +47,13 @@ def test_wind_found_and_recovered():
     assert idn.effects_added[0] == "wind"
     assert idn.before.rms_m > 1.5 * RMS_NOISE  # 10 free coefficients absorb only part of the wind
     assert idn.after.rms_m < 1.15 * RMS_NOISE
+    # the final fit is a converged minimum, so its std is meaningful: within 3 std (+1 cm/s) per axis. The
+    # main fit here runs out of evaluations at chi^2 1029.6 with wind (1.62 +- 0.11, -1.32 +- 0.05), 3.6
+    # and 3.8 std off; identify continues it to chi^2 964.7 and (2.06 +- 0.08, -1.53 +- 0.04, 0.04 +- 0.08)
+    assert idn.after.success
     p, s = idn.after.effects["wind"]["params"], idn.after.effects["wind"]["std"]
     for k, w in zip(("wx", "wy", "wz"), wind, strict=True):
-        assert abs(p[k] - w) < 5 * s[k] + 0.05, (k, p[k], s[k])
+        assert abs(p[k] - w) < 3 * s[k] + 0.01, (k, p[k], s[k])
 
 
 @pytest.mark.slow

@@ -48,6 +48,8 @@ from .fit import FitResult, Problem, fit_flights, parse_fit
 AXES = ("drag", "lift", "side")
 #: EBIC units by which the generic residual must beat the best named effect to be chosen instead of it.
 GENERIC_MARGIN = 6.0
+#: Evaluation cap when the final model's fit is continued because it ran out of evaluations.
+FINAL_MAX_NFEV = 300
 
 
 def aero_axes(states: np.ndarray, params: np.ndarray) -> np.ndarray:
@@ -351,6 +353,18 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
                 f"rms {1e3 * current.rms_m:.2f} mm")
         current, added, chosen, dropped = _backward(data, model, fit_t, sigma, current, added, chosen, start,
                                                     progress, say)
+    if (added or effects is not None) and not current.success:
+        # the final model's fit ran out of evaluations (LM crawling along a valley): continue it from where
+        # it stopped, with a larger cap, so the reported values and their std are those of a minimum
+        more = fit_flights(data, model, fit=fit_t, effects=tuple(e for _, e in chosen),
+                           initial_thesis=current.initial_thesis,
+                           effect_start={k: dict(v["params"]) for k, v in current.effects.items()},
+                           noise_m=sigma, coef_start=current.coefficients, max_nfev=FINAL_MAX_NFEV,
+                           progress=progress, desc="final fit, continued")
+        if more.ssr <= current.ssr:
+            say(f"final fit continued: chi^2 {current.ssr / sigma ** 2:.1f} -> {more.ssr / sigma ** 2:.1f} "
+                f"({more.message})")
+            current = more
     diag1 = diagnose(current, data, sigma=sigma)
     return Identification(before=base, after=current, effects_added=added, data=data, sigma_m=sigma,
                           diagnostics_before=diag0, diagnostics_after=diag1, rounds=rounds,
