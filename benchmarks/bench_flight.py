@@ -173,24 +173,25 @@ def main() -> None:
     for model in MODELS:
         ref_b = ours(Y, model, "dp5", 1e-10)[0]
         ref_1 = ours(Y1, model, "dp5", 1e-12)[0][0]
-        cache: dict[tuple[str, float], np.ndarray] = {}
+        cache: dict[tuple[str, float], tuple[np.ndarray, np.ndarray]] = {}
 
-        def batch_errs(method: str, t: float, m=model, r=ref_b, c=cache) -> np.ndarray:
+        def batch_run(method: str, t: float, m=model, r=ref_b, c=cache) -> tuple[np.ndarray, np.ndarray]:
+            """Landing errors and evaluation counts of the batch at rtol t (each run once)."""
             if (method, t) not in c:
-                c[(method, t)] = np.linalg.norm(ours(Y, m, method, t)[0] - r, axis=1)
+                land, nrhs = ours(Y, m, method, t)
+                c[(method, t)] = (np.linalg.norm(land - r, axis=1), nrhs)
             return c[(method, t)]
 
         for method in METHODS:
-            tol_b = loosest_batch(lambda t, k=method: batch_errs(k, t).max())
+            tol_b = loosest_batch(lambda t, k=method: batch_run(k, t)[0].max())
             tol_1 = loosest_common(lambda t, k=method, m=model, r=ref_1: np.linalg.norm(ours(Y1, m, k, t)[0][0] - r))
             for crit, tol in (("batch", tol_b), ("common", tol_1)):
-                e = batch_errs(method, tol)
-                e1 = np.linalg.norm(ours(Y1, model, method, tol)[0][0] - ref_1)
+                e, nrhs = batch_run(method, tol)
+                land1, nrhs1 = ours(Y1, model, method, tol)
                 name = f"frisbee-gym {model} {method}"
                 rows[(name, crit)] = dict(
-                    tol=tol, err1=e1, emax=e.max(), ep99=np.quantile(e, 0.99),
-                    nfev=int(ours(Y1, model, method, tol)[1][0]), est=False,
-                    nfev_b=float(ours(Y, model, method, tol)[1].mean()))
+                    tol=tol, err1=np.linalg.norm(land1[0] - ref_1), emax=e.max(), ep99=np.quantile(e, 0.99),
+                    nfev=int(nrhs1[0]), est=False, nfev_b=float(nrhs.mean()))
                 timers[(name, crit, "t1")] = repeat(lambda m=model, t=tol, k=method: ours(Y1, m, k, t, parallel=False),
                                                     ONE_REPEAT)
                 # the compiled kernel alone: the common throw 1,000 times in one serial call

@@ -299,10 +299,8 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
                 for t in fitted:
                     if t is lead:
                         continue
-                    again = fit_flights(data, model, fit=fit_t, effects=(*(e for _, e in chosen), t["eff"]),
-                                        initial_thesis=lead["res"].initial_thesis, effect_start=start,
-                                        noise_m=sigma, coef_start=lead["res"].coefficients, progress=progress,
-                                        desc=f"+{t['effect']} (from the leader's solution)")
+                    again = _refit_from(lead["res"], data, model, fit_t, sigma, (*(e for _, e in chosen), t["eff"]),
+                                        start, progress, f"+{t['effect']} (from the leader's solution)")
                     if again.ssr < t["res"].ssr:
                         t["res"] = again
                         t["ebic"] = ebic(again.ssr, n, again.n_parameters, t["n_models"])
@@ -323,10 +321,8 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
             if best is not None and best["ebic"] < e0:
                 # likelihood-ratio check against a refit WITHOUT the effect from the trial's solution: an
                 # improvement that only came from converging better elsewhere must not bring in an effect
-                null = fit_flights(data, model, fit=fit_t, effects=tuple(e for _, e in chosen),
-                                   initial_thesis=best["res"].initial_thesis, effect_start=start,
-                                   noise_m=sigma, coef_start=best["res"].coefficients, progress=progress,
-                                   desc="null check")
+                null = _refit_from(best["res"], data, model, fit_t, sigma, (e for _, e in chosen), start,
+                                   progress, "null check")
                 e_null = ebic(null.ssr, n, null.n_parameters)
                 if e_null <= best["ebic"]:
                     say(f"round {rnd + 1}: {best['effect']} only helped convergence (EBIC without it "
@@ -351,16 +347,14 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
             start = {k: dict(v["params"]) for k, v in current.effects.items()}
             say(f"round {rnd + 1}: added {name} (EBIC {e0:.1f} -> {best['ebic']:.1f}), "
                 f"rms {1e3 * current.rms_m:.2f} mm")
-        current, added, chosen, dropped = _backward(data, model, fit_t, sigma, current, added, chosen, start,
-                                                    progress, say)
+        current, chosen, dropped = _backward(data, model, fit_t, sigma, current, chosen, start, progress, say)
+        added = [name for name, _ in chosen]
     if (added or effects is not None) and not current.success:
         # the final model's fit ran out of evaluations (LM crawling along a valley): continue it from where
         # it stopped, with a larger cap, so the reported values and their std are those of a minimum
-        more = fit_flights(data, model, fit=fit_t, effects=tuple(e for _, e in chosen),
-                           initial_thesis=current.initial_thesis,
-                           effect_start={k: dict(v["params"]) for k, v in current.effects.items()},
-                           noise_m=sigma, coef_start=current.coefficients, max_nfev=FINAL_MAX_NFEV,
-                           progress=progress, desc="final fit, continued")
+        more = _refit_from(current, data, model, fit_t, sigma, (e for _, e in chosen),
+                           {k: dict(v["params"]) for k, v in current.effects.items()}, progress,
+                           "final fit, continued", max_nfev=FINAL_MAX_NFEV)
         if more.ssr <= current.ssr:
             say(f"final fit continued: chi^2 {current.ssr / sigma ** 2:.1f} -> {more.ssr / sigma ** 2:.1f} "
                 f"({more.message})")
@@ -371,7 +365,16 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
                           model=model if isinstance(model, str) else model.name, fit=fit_t, dropped=dropped)
 
 
-def _backward(data, model, fit_t, sigma, current, added, chosen, start, progress, say):
+def _refit_from(res: FitResult, data, model, fit_t, sigma, effects, effect_start, progress, desc,
+                **kw) -> FitResult:
+    """The fit with ``effects`` started from solution ``res`` (its initial conditions and coefficients);
+    ``kw`` goes to :func:`.fit.fit_flights`."""
+    return fit_flights(data, model, fit=fit_t, effects=tuple(effects), initial_thesis=res.initial_thesis,
+                       effect_start=effect_start, noise_m=sigma, coef_start=res.coefficients, progress=progress,
+                       desc=desc, **kw)
+
+
+def _backward(data, model, fit_t, sigma, current, chosen, start, progress, say):
     """After the forward rounds. First a swap: if the generic residual was chosen, each unchosen named
     effect is fitted in its place, and the best one replaces it when its EBIC is within
     :data:`GENERIC_MARGIN` of the residual's (the same preference as in the rounds, for named effects
@@ -392,9 +395,8 @@ def _backward(data, model, fit_t, sigma, current, added, chosen, start, progress
             if name in names:
                 continue
             trial = chosen[:i] + [(name, eff)] + chosen[i + 1:]
-            res = fit_flights(data, model, fit=fit_t, effects=tuple(e for _, e in trial),
-                              initial_thesis=current.initial_thesis, effect_start=start, noise_m=sigma,
-                              coef_start=current.coefficients, progress=progress, desc=f"residual -> {name}")
+            res = _refit_from(current, data, model, fit_t, sigma, (e for _, e in trial), start, progress,
+                              f"residual -> {name}")
             e_s = ebic(res.ssr, n, res.n_parameters)
             if e_s < e_cur + GENERIC_MARGIN and (swap is None or e_s < swap[0]):
                 swap = (e_s, name, trial, res)
@@ -404,7 +406,6 @@ def _backward(data, model, fit_t, sigma, current, added, chosen, start, progress
                 f"rms {1e3 * res.rms_m:.2f} mm")
             dropped.append({"effect": "residual", "ebic_with": e_cur, "ebic_without": e_s, "replaced_by": name})
             chosen = trial
-            added = [name if a == "residual" else a for a in added]
             current = res
     while len(chosen) >= 2:
         n = current.n_residuals
@@ -412,9 +413,8 @@ def _backward(data, model, fit_t, sigma, current, added, chosen, start, progress
         best = None
         for i, (name, _) in enumerate(chosen):
             rest = chosen[:i] + chosen[i + 1:]
-            res = fit_flights(data, model, fit=fit_t, effects=tuple(e for _, e in rest),
-                              initial_thesis=current.initial_thesis, effect_start=start, noise_m=sigma,
-                              coef_start=current.coefficients, progress=progress, desc=f"-{name}")
+            res = _refit_from(current, data, model, fit_t, sigma, (e for _, e in rest), start, progress,
+                              f"-{name}")
             e_r = ebic(res.ssr, n, res.n_parameters)
             if e_r <= e_full and (best is None or e_r < best[0]):
                 best = (e_r, i, res)
@@ -425,9 +425,8 @@ def _backward(data, model, fit_t, sigma, current, added, chosen, start, progress
         say(f"backward: dropped {name} (EBIC {e_full:.1f} -> {e_r:.1f} without it), rms {1e3 * res.rms_m:.2f} mm")
         dropped.append({"effect": name, "ebic_with": e_full, "ebic_without": e_r})
         chosen = chosen[:i] + chosen[i + 1:]
-        added = [a for a in added if a != name]
         current = res
-    return current, added, chosen, dropped
+    return current, chosen, dropped
 
 
 def _problem_of(res: FitResult, data: FlightSet, model, fit_t, chosen, start) -> tuple[Problem, np.ndarray]:

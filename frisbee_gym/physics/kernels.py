@@ -121,35 +121,29 @@ def _bisect(xs, n, x):
 
 
 @njit(cache=True, inline="always")
+def _table_piece(k, x, xc, i, t1x, t1c, n, hold):
+    """1-D table k at x, given the interval i of xc (x clamped to the shared grid when ``hold``): with
+    ``hold``, a table whose own range is narrower than the grid's is clamped to it and searched again."""
+    if hold:
+        xk = min(max(x, t1x[k, n]), t1x[k, n + 1])  # table k's own range
+        if xk != xc:
+            xc = xk
+            i = _bisect(t1x[0], n, xk)
+    dx = xc - t1x[0, i]
+    return ((t1c[k, i, 0] * dx + t1c[k, i, 1]) * dx + t1c[k, i, 2]) * dx + t1c[k, i, 3]
+
+
+@njit(cache=True, inline="always")
 def _spline3(x, t1x, t1c, n1, hold):
     """CL, CD, CM: the not-a-knot cubic splines of the 1-D tables at x, on their shared breakpoint grid
     (:class:`~frisbee_gym.physics.coefficients.SplineTables`). Outside its own measured range a table
     holds its end value (``hold``) or extrapolates with its end piece like MATLAB's
     ``interp1(..., 'spline')``. The interval is found once for all three."""
     n = n1[0]
-    xc = x
-    if hold:
-        xc = min(max(x, t1x[0, 0]), t1x[0, n - 1])
+    xc = min(max(x, t1x[0, 0]), t1x[0, n - 1]) if hold else x
     i = _bisect(t1x[0], n, xc)
-    cl = 0.0
-    cd = 0.0
-    cm = 0.0
-    for k in range(3):
-        xk = xc
-        ik = i
-        if hold:
-            xk = min(max(x, t1x[k, n]), t1x[k, n + 1])  # table k's own range
-            if xk != xc:
-                ik = _bisect(t1x[0], n, xk)
-        dx = xk - t1x[0, ik]
-        v = ((t1c[k, ik, 0] * dx + t1c[k, ik, 1]) * dx + t1c[k, ik, 2]) * dx + t1c[k, ik, 3]
-        if k == 0:
-            cl = v
-        elif k == 1:
-            cd = v
-        else:
-            cm = v
-    return cl, cd, cm
+    return (_table_piece(0, x, xc, i, t1x, t1c, n, hold), _table_piece(1, x, xc, i, t1x, t1c, n, hold),
+            _table_piece(2, x, xc, i, t1x, t1c, n, hold))
 
 
 @njit(cache=True, inline="always")
