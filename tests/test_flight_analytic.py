@@ -16,6 +16,7 @@ from frisbee_gym.physics import (
     AeroModel,
     Air,
     Release,
+    aero_loads,
     param_matrix,
     release_state,
     simulate,
@@ -212,3 +213,23 @@ def test_extra_side_force_pushes_left_for_positive_coefficient():
     r = simulate(y0, model=model, t_end=0.3, ground=False)
     assert r.position[-1, 1] > 0
     assert PARAM_INDEX["x_S_1"] > PARAM_INDEX["wind_z"]
+
+
+def test_log_law_wind_profile():
+    """Air.wind_z0 > 0: the horizontal wind is the log law u*/kappa ln(1 + h/z0), equal to Air.wind at
+    wind_zref, zero at the ground, uniform in its vertical part. A disc at rest and level feels a
+    drag 1/2 rho A CD(0) u(h)^2 along the wind, so the drag ratio between heights is (u2/u1)^2."""
+    model = zero_model(CDo=0.3)
+    air = Air(wind=(4.8, 0.0, 0.0), wind_z0=0.1, wind_zref=1.5)
+    heights = np.array([0.0, 0.5, 1.5, 6.0])
+    states = np.zeros((len(heights), 13))
+    states[:, 2] = heights
+    states[:, 6] = 1.0  # level, at rest
+    fx = aero_loads(states, model=model, air=air)["force_world"][:, 0]
+    u = 4.8 * np.log1p(heights / 0.1) / np.log1p(1.5 / 0.1)
+    np.testing.assert_allclose(fx, 0.5 * RHO * AREA * 0.3 * u**2, rtol=1e-12, atol=1e-15)
+    uniform = aero_loads(states, model=model, air=Air(wind=(4.8, 0.0, 0.0)))["force_world"][:, 0]
+    assert fx[2] == pytest.approx(uniform[2], rel=1e-12)  # at wind_zref the two agree
+    assert fx[0] == 0.0
+    with pytest.raises(ValueError, match="wind_z0"):
+        Air(wind_z0=-0.1)

@@ -50,6 +50,7 @@ EXTRA_NAMES: tuple[str, ...] = tuple(f"x_{ax}_{b}" for ax in EXTRA_AXES for b in
 
 PARAM_NAMES: tuple[str, ...] = COEFFICIENT_NAMES + (
     "mass", "Ia", "Id", "area", "diameter", "rho", "g", "wind_x", "wind_y", "wind_z",
+    "wind_z0", "wind_zref",
 ) + EXTRA_NAMES
 PARAM_INDEX: dict[str, int] = {name: i for i, name in enumerate(PARAM_NAMES)}
 N_PARAMS = len(PARAM_NAMES)

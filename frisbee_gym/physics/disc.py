@@ -54,18 +54,26 @@ class Disc:
 
 @dataclass(frozen=True)
 class Air:
-    """The atmosphere: density, gravity and a steady, uniform 3-D wind.
+    """The atmosphere: density, gravity and a steady 3-D wind, uniform or growing with height.
 
     Attributes:
         density: rho, kg/m^3 (App. A: 1.23); 0 is a vacuum (no aerodynamic force).
-        wind: the velocity the air moves with, m/s, in the public frame (x downrange, y left, z up).
-            The disc feels its velocity relative to the air, ``v - wind``.
+        wind: the velocity the air moves with, m/s, in the public frame (x downrange, y left, z up),
+            at height ``wind_zref``. The disc feels its velocity relative to the air, ``v - wind``.
         gravity: g, m/s^2 (App. A code: 9.7935; Table 3-1 prints 9.794).
+        wind_z0: roughness length of a log-law wind profile, m. 0 (default): the wind is uniform.
+            Above 0 the horizontal wind at height h is ``wind * ln(1 + h/z0) / ln(1 + zref/z0)``
+            (:func:`frisbee_gym.physics.kernels.wind_scale`); the vertical component stays uniform.
+            Typical z0: 0.01-0.03 m short grass, 0.1 m long grass or crops (Stull 1988, Fig. 9.6).
+        wind_zref: the height at which ``wind`` is given, m (used only when ``wind_z0 > 0``; the
+            meteorological standard is 10 m).
     """
 
     density: float = 1.23
     wind: tuple[float, float, float] = field(default=(0.0, 0.0, 0.0))
     gravity: float = 9.7935
+    wind_z0: float = 0.0
+    wind_zref: float = 10.0
 
     def __post_init__(self) -> None:
         rho = float(self.density)
@@ -77,6 +85,11 @@ class Air:
         if w.shape != (3,) or not np.all(np.isfinite(w)):
             raise ValueError(f"Air.wind must be 3 finite numbers (wx, wy, wz) in m/s, got {self.wind!r}")
         object.__setattr__(self, "wind", tuple(float(x) for x in w))
+        z0 = float(self.wind_z0)
+        if not np.isfinite(z0) or z0 < 0:
+            raise ValueError(f"Air.wind_z0 must be a finite length >= 0 m (0 = uniform wind), got {self.wind_z0!r}")
+        object.__setattr__(self, "wind_z0", z0)
+        object.__setattr__(self, "wind_zref", _finite_positive("Air.wind_zref", self.wind_zref))
 
     def replace(self, **changes: Any) -> Air:
         return replace(self, **changes)

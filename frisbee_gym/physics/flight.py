@@ -55,6 +55,8 @@ def _param_row(model: AeroModel, disc: Disc, air: Air) -> np.ndarray:
     row[PARAM_INDEX["rho"]] = air.density
     row[PARAM_INDEX["g"]] = air.gravity
     row[PARAM_INDEX["wind_x"]: PARAM_INDEX["wind_z"] + 1] = air.wind
+    row[PARAM_INDEX["wind_z0"]] = air.wind_z0
+    row[PARAM_INDEX["wind_zref"]] = air.wind_zref
     start = PARAM_INDEX["x_D_1"]
     row[start: start + len(model.extra)] = model.extra
     _check_params(row[None, :], 1)
@@ -93,6 +95,10 @@ def _check_params(P: np.ndarray, n: int) -> np.ndarray:
             raise ValueError(f"params column {name} must be positive")
     if np.any(P[:, PARAM_INDEX["rho"]] < 0):
         raise ValueError("params column rho must be >= 0")
+    if np.any(P[:, PARAM_INDEX["wind_z0"]] < 0):
+        raise ValueError("params column wind_z0 must be >= 0 (0 = uniform wind)")
+    if np.any((P[:, PARAM_INDEX["wind_z0"]] > 0) & (P[:, PARAM_INDEX["wind_zref"]] <= 0)):
+        raise ValueError("params column wind_zref must be positive where wind_z0 > 0")
     if np.any(P[:, PARAM_INDEX["CLa"]] == 0):
         raise ValueError("params column CLa must be non-zero")
     return P

@@ -47,7 +47,7 @@ N_SPLIT = 15
 
 # Parameter columns (see coefficients.PARAM_NAMES)
 _CLO, _CLA, _CDO, _CDA, _CMO, _CMA, _CRR, _CMQ, _CRP, _CNR = range(10)
-_M, _IA, _ID, _AREA, _DIAM, _RHO, _G, _WX, _WY, _WZ = range(10, 20)
+_M, _IA, _ID, _AREA, _DIAM, _RHO, _G, _WX, _WY, _WZ, _WZ0, _WZREF = range(10, 22)
 _X0 = EXTRA_START
 
 #: Beyond this |alpha| the coefficients are held and the direction-dependent terms tapered to zero at
@@ -162,6 +162,21 @@ def _spline2(x, y, t2x, t2y, t2c):
         row = ((t2c[i, j, p, 0] * dy + t2c[i, j, p, 1]) * dy + t2c[i, j, p, 2]) * dy + t2c[i, j, p, 3]
         s = s * dx + row
     return s
+
+
+@njit(cache=True, inline="always")
+def wind_scale(h, p):
+    """The horizontal wind at height ``h`` (m above the ground) over its value at ``wind_zref``.
+
+    ``wind_z0 = 0``: a uniform wind (1 everywhere). ``wind_z0 > 0``: the neutral log law of the surface
+    layer, ``u(h) = u*/kappa ln(1 + h/z0)``, with roughness length z0 (Monin & Obukhov; Stull 1988, eq.
+    9.7.5c), written with ``1 + h/z0`` so that it is 0 at the ground and smooth above it; below the
+    ground h is clamped to 0. The vertical component of the wind is uniform in both cases.
+    """
+    z0 = p[_WZ0]
+    if z0 <= 0.0:
+        return 1.0
+    return math.log1p(max(h, 0.0) / z0) / math.log1p(p[_WZREF] / z0)
 
 
 @njit(cache=True, inline="always")
@@ -327,8 +342,9 @@ def rhs_quat(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
     r21 = 2 * (qy * qz + qx * qw)
     r22 = 1 - 2 * (qx * qx + qy * qy)
     wx, wy, wz = y[10], y[11], y[12]
+    ws = wind_scale(y[2], p)
     Fx, Fy, Fz, Mx, My, Mz = aero(
-        y[3] - p[_WX], y[4] - p[_WY], y[5] - p[_WZ], -r02, -r12, -r22, wx, wy, wz,
+        y[3] - ws * p[_WX], y[4] - ws * p[_WY], y[5] - p[_WZ], -r02, -r12, -r22, wx, wy, wz,
         p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag,
     )
     m = p[_M]
@@ -383,9 +399,10 @@ def rhs_euler(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
     wx = c1x * oc1 + c2x * oc2 + c3x * oc3
     wy = c1y * oc1 + c2y * oc2 + c3y * oc3
     wz = c1z * oc1 + c2z * oc2 + c3z * oc3
-    # thesis frame wind = (wx, -wy, -wz) of the public wind
+    # thesis frame wind = (wx, -wy, -wz) of the public wind; the height is -z (thesis z down)
+    ws = wind_scale(-y[2], p)
     Fx, Fy, Fz, Mx, My, Mz = aero(
-        y[3] - p[_WX], y[4] + p[_WY], y[5] + p[_WZ], c3x, c3y, c3z, wx, wy, wz,
+        y[3] - ws * p[_WX], y[4] + ws * p[_WY], y[5] + p[_WZ], c3x, c3y, c3z, wx, wy, wz,
         p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag,
     )
     m = p[_M]
@@ -652,8 +669,9 @@ def rhs_split(z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, out):
     nz = 1 - 2 * (qx * qx + qy * qy)
     s = z[13]
     px, py, pz = z[10], z[11], z[12]
+    ws = wind_scale(z[2], p)
     Fx, Fy, Fz, Mx, My, Mz = aero(
-        z[3] - p[_WX], z[4] - p[_WY], z[5] - p[_WZ], -nx, -ny, -nz, px + s * nx, py + s * ny, pz + s * nz,
+        z[3] - ws * p[_WX], z[4] - ws * p[_WY], z[5] - p[_WZ], -nx, -ny, -nz, px + s * nx, py + s * ny, pz + s * nz,
         p, kind, t1x, t1c, n1, t2x, t2y, t2c, np.empty(0),
     )
     m = p[_M]
@@ -910,7 +928,8 @@ def loads_quat(states, P, kind, t1x, t1c, n1, t2x, t2y, t2c, out):
         r02 = 2 * (qx * qz + qy * qw)
         r12 = 2 * (qy * qz - qx * qw)
         r22 = 1 - 2 * (qx * qx + qy * qy)
-        F = aero(y[3] - p[_WX], y[4] - p[_WY], y[5] - p[_WZ], -r02, -r12, -r22, y[10], y[11], y[12],
+        ws = wind_scale(y[2], p)
+        F = aero(y[3] - ws * p[_WX], y[4] - ws * p[_WY], y[5] - p[_WZ], -r02, -r12, -r22, y[10], y[11], y[12],
                  p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag)
         for k in range(8):
             out[i, k] = diag[k]
