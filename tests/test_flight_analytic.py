@@ -196,16 +196,6 @@ def test_steady_glide_eq_2_15():
     assert path[0] == pytest.approx(-math.degrees(beta), abs=1e-9)
 
 
-def test_flat_fall_reaches_terminal_velocity():
-    """A disc dropped flat falls straight down at sqrt(2 m g / (rho A CD)), CD held at its stall value."""
-    model = zero_model(CDo=1.1)
-    y0 = release_state(Release(speed=0.0, spin=30.0, pitch=0.0, roll=0.0, aoa=0.0, height=500.0))
-    r = simulate(y0, model=model, ground=False, t_end=20.0)
-    v_t = math.sqrt(2 * M * G / (RHO * AREA * 1.1))
-    assert -r.velocity[-1, 2] == pytest.approx(v_t, rel=1e-6)
-    np.testing.assert_allclose(r.position[:, :2], 0.0, atol=1e-9)
-
-
 def test_extra_side_force_pushes_left_for_positive_coefficient():
     """The documented sign of the extra side axis e_S: +y (left) for a level flight along +x."""
     model = zero_model(CLo=0.3, CLa=2.0, CDo=0.1).replace(x_S_1=0.05)

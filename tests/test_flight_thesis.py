@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from frisbee_gym.physics import Release, get_model, simulate, thesis_to_public
+from frisbee_gym.physics import Release, simulate, thesis_to_public
 
 COMMON_THROW = Release(speed=14.0, spin=50.0, pitch=11.0, roll=0.0, aoa=5.0, height=1.0)
 
@@ -62,7 +62,7 @@ def test_common_throw_alpha_history(common):
     assert r.alpha[0] == pytest.approx(np.radians(5.0), abs=1e-9)
     t9 = r.t[np.argmax(r.alpha > np.radians(9.0))]
     assert t9 == pytest.approx(1.25, rel=0.20)
-    assert np.all(r.alpha < np.radians(45.0))  # the post-stall regularisation never acts here
+    assert np.all(r.alpha[r.t <= 3.0] < np.radians(30.0))  # inside the measured range until 3.0 s
 
 
 def test_common_throw_forces_fig_2_11(common):
@@ -121,35 +121,3 @@ def test_f2302_s3_potts_crowther(f2302):
     assert -r3[-1, 1] == approx10(1.7)  # thesis y is right-positive: left is negative
     assert r3[-1, 3] == approx10(8.6)
     assert np.abs(r3[:, 6]).max() < 0.25
-
-
-def test_table_extrapolation_modes_agree_on_thesis_flights():
-    """'hold' (default) and MATLAB's spline extrapolation differ only past 30 deg, late in the flight."""
-    spline = get_model("potts-crowther").replace(extrapolation="spline")
-    a = simulate(COMMON_THROW, model="potts-crowther")
-    b = simulate(COMMON_THROW, model=spline)
-    assert a.range_m == pytest.approx(b.range_m, rel=0.01)
-    assert a.t_land == pytest.approx(b.t_land, rel=0.01)
-
-
-@pytest.mark.parametrize("hold", [True, False])
-def test_table_splines_are_matlab_not_a_knot_splines_of_the_data_files(hold):
-    """The kernels' CL, CD, CM (one interval search on the union of the three tables' knots) against
-    scipy's not-a-knot CubicSpline built independently from each data file: equal to rounding inside
-    each table's own range; outside it, the end value ('hold') or the end cubic ('spline', interp1)."""
-    from importlib import resources
-
-    from scipy.interpolate import CubicSpline
-
-    from frisbee_gym.physics import kernels
-    from frisbee_gym.physics.coefficients import potts_crowther_tables
-
-    t = potts_crowther_tables()
-    x = np.concatenate([np.linspace(-0.4, 0.8, 4001), t.t1x[0, : t.n1[0]], t.t1x[:, t.n1[0]:].ravel()])
-    got = np.array([kernels._spline3(v, t.t1x, t.t1c, t.n1, hold) for v in x])
-    for k, name in enumerate(("CL", "CD", "CM")):
-        text = resources.files("frisbee_gym").joinpath("data", f"potts_crowther_{name}.txt").read_text()
-        raw = np.loadtxt(text.splitlines(), comments="#")
-        cs = CubicSpline(raw[:, 0], raw[:, 1], bc_type="not-a-knot")
-        xe = np.clip(x, raw[0, 0], raw[-1, 0]) if hold else x
-        assert np.abs(got[:, k] - cs(xe)).max() < 1e-12 * max(1.0, np.abs(cs(xe)).max()), name

@@ -27,6 +27,7 @@ Presets (Sec. 3.5):
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
@@ -57,8 +58,32 @@ N_PARAMS = len(PARAM_NAMES)
 EXTRA_START = PARAM_INDEX[EXTRA_NAMES[0]]
 
 KIND_LINEAR = 0
-KIND_TABLE = 1  # tables held at their end values outside the measured alpha range (default)
-KIND_TABLE_SPLINE = 2  # tables extrapolated by their end cubics, as MATLAB interp1 'spline' does
+KIND_TABLE = 1
+
+# ----------------------------------------------------------------------------------------------
+# Outside the measured range: the normal-force (flat-plate) model (docs/physics.md, "Outside the
+# measured range"; kernels.coefficients evaluates it)
+
+#: The measured angle-of-attack range, rad: Potts & Crowther's wind-tunnel sweep (-10..30 deg, App. A's
+#: tables), also the range the thesis's linear presets approximate (Sec. 3.5). Inside it every preset is
+#: the thesis's, bit for bit.
+ALPHA_LO = math.radians(-10.0)
+ALPHA_HI = math.radians(30.0)
+#: Widths of the C1 (smoothstep) blends from each end of the measured range into the plate model, rad:
+#: 30 -> 45 deg ends at the thesis's stall angle (Sec. 2.2.4, "about 45 deg"); -10 -> -25 deg, the same
+#: width on the other side.
+POST_STALL_BLEND_HI = math.radians(15.0)
+POST_STALL_BLEND_LO = math.radians(15.0)
+#: Drag of a circular flat plate face-on to the flow (Hoerner, *Fluid-Dynamic Drag*, 1965, p. 3-16:
+#: 1.17): the post-stall model's drag at 90 deg. (Viterna & Corrigan's CDmax = 1.11 + 0.018 AR gives
+#: 1.13 for the disc's aspect ratio 4/pi.)
+CD90 = 1.17
+#: Centre of pressure of the post-stall normal force ahead of the disc's centre, in diameters, at small
+#: incidence: the quarter chord of thin-aerofoil theory. It moves to the centre as cos(alpha), so CM = 0
+#: face-on.
+XCP_PLATE = 0.25
+#: Angle over which the CRr table's end tangent saturates beyond its alpha grid (-5..30 deg), rad.
+CRR_SATURATION = math.radians(2.5)
 
 
 @dataclass(frozen=True)
@@ -66,10 +91,9 @@ class AeroModel:
     """An aerodynamic coefficient set (immutable). Make custom ones with :meth:`replace`.
 
     ``extra`` holds the 24 extra-force coefficients ``x_{D,L,S}_{basis}`` (zero in every preset).
-    ``extrapolation`` (table models): outside the measured alpha range (-10..30 deg) the P&C tables
-    are ``"hold"`` (held at their end values, the default: finite and physical, CD > 0) or ``"spline"``
-    (extrapolated by the end cubics exactly as App. A's ``interp1(..., 'spline')``; at 45 deg that gives
-    CM = -0.42 and at -45 deg CD = 12, so use it only to reproduce the appendix code).
+    Outside the measured angle-of-attack range (:data:`ALPHA_LO` .. :data:`ALPHA_HI`) every model, table
+    or linear, blends into the same normal-force (flat-plate) model (:data:`CD90`, :data:`XCP_PLATE`;
+    :func:`frisbee_gym.physics.kernels.coefficients`).
     """
 
     name: str
@@ -85,13 +109,10 @@ class AeroModel:
     CRp: float
     CNr: float
     extra: tuple[float, ...] = (0.0,) * len(EXTRA_NAMES)
-    extrapolation: Literal["hold", "spline"] = "hold"
 
     def __post_init__(self) -> None:
         if self.kind not in ("linear", "table"):
             raise ValueError(f"AeroModel.kind must be 'linear' or 'table', got {self.kind!r}")
-        if self.extrapolation not in ("hold", "spline"):
-            raise ValueError(f"AeroModel.extrapolation must be 'hold' or 'spline', got {self.extrapolation!r}")
         for name in COEFFICIENT_NAMES:
             v = float(getattr(self, name))
             if not np.isfinite(v):
@@ -106,9 +127,7 @@ class AeroModel:
 
     @property
     def kind_code(self) -> int:
-        if self.kind == "linear":
-            return KIND_LINEAR
-        return KIND_TABLE_SPLINE if self.extrapolation == "spline" else KIND_TABLE
+        return KIND_LINEAR if self.kind == "linear" else KIND_TABLE
 
     def coefficients(self) -> dict[str, float]:
         return {name: getattr(self, name) for name in COEFFICIENT_NAMES}
@@ -170,9 +189,8 @@ class SplineTables:
 
     The three 1-D tables (0 CL, 1 CD, 2 CM) share one breakpoint grid, the union of their own knots,
     so that the kernels find the interval once for all three: ``t1x[k, :n1[k]]`` (equal rows) are the
-    breakpoints, ``t1x[k, n1[k]:n1[k] + 2]`` table k's own measured range (where "hold" clamps it), and
-    ``t1c[k, i, p]`` the coefficient of ``(x - x_i)^(3-p)`` on interval i. Each table's spline is built
-    on its own knots first and then re-expanded about the extra breakpoints, which leaves every
+    breakpoints and ``t1c[k, i, p]`` the coefficient of ``(x - x_i)^(3-p)`` on interval i. Each
+    table's spline is built on its own knots first and then re-expanded about the extra breakpoints, which leaves every
     polynomial piece unchanged. ``t2x`` (alpha) and ``t2y`` (AdvR, ascending) are the CRr
     grid; ``t2c[i, j, p, q]`` the coefficient of ``dx^(3-p) dy^(3-q)`` on cell (i, j).
     """
@@ -211,7 +229,10 @@ def potts_crowther_tables() -> SplineTables:
     raw = [_load(f"potts_crowther_{k}.txt") for k in ("CL", "CD", "CM")]
     grid = np.unique(np.concatenate([r[:, 0] for r in raw]))
     n = len(grid)
-    t1x = np.array([np.concatenate([grid, [r[0, 0], r[-1, 0]]]) for r in raw])
+    for name, r in zip(("CL", "CD", "CM"), raw, strict=True):
+        if abs(r[0, 0] - ALPHA_LO) > 1e-4 or abs(r[-1, 0] - ALPHA_HI) > 1e-4:
+            raise ValueError(f"the {name} table spans {r[0, 0]:.4f}..{r[-1, 0]:.4f} rad, not the measured range")
+    t1x = np.tile(grid, (3, 1))
     t1c = np.stack([_on_grid(CubicSpline(r[:, 0], r[:, 1], bc_type="not-a-knot"), grid) for r in raw])
     n1 = np.full(3, n, dtype=np.int64)
     z = _load("potts_crowther_CRr_6x22.txt")  # rows AdvR (2 ... 0), columns alpha

@@ -355,3 +355,49 @@ def aero_loads(states: np.ndarray, params: np.ndarray | None = None,
         "roll_moment": out[:, 4], "pitch_moment": out[:, 5], "spin_moment": out[:, 6],
         "dynamic_pressure": out[:, 7], "force_world": out[:, 8:11], "moment_world": out[:, 11:14],
     }
+
+
+def aero_coefficients(alpha: np.ndarray | Sequence[float] | float, *, model: AeroModel | str = "potts-crowther",
+                      spin_parameter: float = 0.0, speed: float = 14.0, disc: Disc | None = None,
+                      air: Air | None = None) -> dict[str, np.ndarray]:
+    """The model's lift, drag, pitch- and roll-moment coefficients over the full circle of attitudes.
+
+    Args:
+        alpha: angle of attack, rad, in [-pi, pi]: the angle from the flight path to the disc plane as
+            the disc pitches through a whole turn, > 0 = air from below. ``|alpha| > pi/2`` is the disc
+            upside down: the air then meets the same face at the body angle ``sign(alpha) pi - alpha``,
+            and lift and both moments change sign with the flipped in-plane direction (so the camber's
+            lift at alpha = pi is minus that at 0).
+        model: a preset name or an :class:`AeroModel`.
+        spin_parameter: AdvR = d omega / (2 v), for the roll moment (the P&C CRr table).
+        speed: airspeed, m/s, used with ``spin_parameter`` for the linear models' roll moment
+            ``sqrt(d/g) CRr omega``.
+        disc, air: the disc and the air (defaults: the thesis's Ultrastar, App. A's air).
+
+    Returns:
+        ``{"CL", "CD", "CM", "CRoll", "blend"}``, arrays shaped like ``alpha``; ``blend`` is the weight of
+        the flat-plate model (0 inside the measured range, 1 beyond the blends).
+
+    Raises:
+        ValueError: alpha not finite or outside [-pi, pi], or a non-finite spin parameter or speed.
+    """
+    model = _as_model(model)
+    a = np.asarray(alpha, dtype=float)
+    if not np.all(np.isfinite(a)) or np.any(np.abs(a) > np.pi):
+        raise ValueError("alpha must be finite and within [-pi, pi] rad")
+    if not (np.isfinite(spin_parameter) and np.isfinite(speed)):
+        raise ValueError(f"spin_parameter and speed must be finite, got {spin_parameter!r}, {speed!r}")
+    flipped = np.abs(a) > np.pi / 2
+    body = np.where(flipped, np.sign(a) * np.pi - a, a).ravel()
+    P = param_matrix(model, disc, air)
+    wspin = 2.0 * float(speed) * float(spin_parameter) / P[0, PARAM_INDEX["diameter"]]
+    out = np.empty((body.size, 5))
+    kernels.coefficient_curves(np.ascontiguousarray(body), float(spin_parameter), wspin, P[0], _kind(model, P),
+                               *tables_for(model).as_tuple(), out)
+    sign = np.where(flipped.ravel(), -1.0, 1.0)
+    shape = a.shape
+    return {
+        "CL": (sign * out[:, 0]).reshape(shape), "CD": out[:, 1].reshape(shape),
+        "CM": (sign * out[:, 2]).reshape(shape), "CRoll": (sign * out[:, 3]).reshape(shape),
+        "blend": out[:, 4].reshape(shape),
+    }

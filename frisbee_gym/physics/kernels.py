@@ -33,7 +33,18 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .coefficients import EXTRA_START, EXTRA_V_REF, KIND_LINEAR, KIND_TABLE
+from .coefficients import (
+    ALPHA_HI,
+    ALPHA_LO,
+    CD90,
+    CRR_SATURATION,
+    EXTRA_START,
+    EXTRA_V_REF,
+    KIND_LINEAR,
+    POST_STALL_BLEND_HI,
+    POST_STALL_BLEND_LO,
+    XCP_PLATE,
+)
 
 FORM_QUAT = 0
 FORM_EULER = 1
@@ -50,9 +61,6 @@ _CLO, _CLA, _CDO, _CDA, _CMO, _CMA, _CRR, _CMQ, _CRP, _CNR = range(10)
 _M, _IA, _ID, _AREA, _DIAM, _RHO, _G, _WX, _WY, _WZ, _WZ0, _WZREF = range(10, 22)
 _X0 = EXTRA_START
 
-#: Beyond this |alpha| the coefficients are held and the direction-dependent terms tapered to zero at
-#: 90 deg (post-stall regularisation, docs/physics.md). The thesis puts stall at about 45 deg (Sec. 2.2.4).
-ALPHA_STALL = math.pi / 4.0
 _TINY = 1e-12
 
 # Dormand-Prince 5(4) tableau
@@ -121,47 +129,125 @@ def _bisect(xs, n, x):
 
 
 @njit(cache=True, inline="always")
-def _table_piece(k, x, xc, i, t1x, t1c, n, hold):
-    """1-D table k at x, given the interval i of xc (x clamped to the shared grid when ``hold``): with
-    ``hold``, a table whose own range is narrower than the grid's is clamped to it and searched again."""
-    if hold:
-        xk = min(max(x, t1x[k, n]), t1x[k, n + 1])  # table k's own range
-        if xk != xc:
-            xc = xk
-            i = _bisect(t1x[0], n, xk)
-    dx = xc - t1x[0, i]
-    return ((t1c[k, i, 0] * dx + t1c[k, i, 1]) * dx + t1c[k, i, 2]) * dx + t1c[k, i, 3]
+def _piece(k, i, dx, t1c):
+    """Table k's cubic on interval i at offset dx: value and slope."""
+    a, b, c, d = t1c[k, i, 0], t1c[k, i, 1], t1c[k, i, 2], t1c[k, i, 3]
+    return ((a * dx + b) * dx + c) * dx + d, (3.0 * a * dx + 2.0 * b) * dx + c
 
 
 @njit(cache=True, inline="always")
-def _spline3(x, t1x, t1c, n1, hold):
-    """CL, CD, CM: the not-a-knot cubic splines of the 1-D tables at x, on their shared breakpoint grid
-    (:class:`~frisbee_gym.physics.coefficients.SplineTables`). Outside its own measured range a table
-    holds its end value (``hold``) or extrapolates with its end piece like MATLAB's
-    ``interp1(..., 'spline')``. The interval is found once for all three."""
-    n = n1[0]
-    xc = min(max(x, t1x[0, 0]), t1x[0, n - 1]) if hold else x
-    i = _bisect(t1x[0], n, xc)
-    return (_table_piece(0, x, xc, i, t1x, t1c, n, hold), _table_piece(1, x, xc, i, t1x, t1c, n, hold),
-            _table_piece(2, x, xc, i, t1x, t1c, n, hold))
+def _spline3(x, t1x, t1c, n1):
+    """CL, CD, CM and their slopes d/dalpha: the not-a-knot cubic splines of the 1-D tables at x
+    (inside the tables' range, -10..30 deg; :class:`~frisbee_gym.physics.coefficients.SplineTables`),
+    on their shared breakpoint grid, so that the interval is found once for all three."""
+    i = _bisect(t1x[0], n1[0], x)
+    dx = x - t1x[0, i]
+    cl, dcl = _piece(0, i, dx, t1c)
+    cd, dcd = _piece(1, i, dx, t1c)
+    cm, dcm = _piece(2, i, dx, t1c)
+    return cl, cd, cm, dcl, dcd, dcm
 
 
 @njit(cache=True, inline="always")
 def _spline2(x, y, t2x, t2y, t2c):
-    """Tensor-product not-a-knot spline of the CRr table, with x and y clamped to the grid."""
+    """Tensor-product not-a-knot spline of the CRr table at (x, y), y clamped to the grid. Beyond the
+    alpha grid (-5..30 deg) it is continued C1 by ``C_e + C_e' CRR_SATURATION tanh((x - x_e) /
+    CRR_SATURATION)``: its tangent at the end, saturating within a few degrees (the not-a-knot spline's
+    end slopes are steep, and nothing was measured there)."""
     nx = t2x.shape[0]
     ny = t2y.shape[0]
-    x = min(max(x, t2x[0]), t2x[nx - 1])
+    xc = min(max(x, t2x[0]), t2x[nx - 1])
     y = min(max(y, t2y[0]), t2y[ny - 1])
-    i = _bisect(t2x, nx, x)
+    i = _bisect(t2x, nx, xc)
     j = _bisect(t2y, ny, y)
-    dx = x - t2x[i]
+    dx = xc - t2x[i]
     dy = y - t2y[j]
     s = 0.0
+    ds = 0.0
     for p in range(4):
         row = ((t2c[i, j, p, 0] * dy + t2c[i, j, p, 1]) * dy + t2c[i, j, p, 2]) * dy + t2c[i, j, p, 3]
+        ds = ds * dx + s
         s = s * dx + row
+    if xc != x:
+        s += ds * CRR_SATURATION * math.tanh((x - xc) / CRR_SATURATION)
     return s
+
+
+@njit(cache=True, inline="always")
+def _smoothstep(s):
+    """0 at s <= 0, 1 at s >= 1, C1 (3 s^2 - 2 s^3) in between."""
+    if s >= 1.0:
+        return 1.0
+    return s * s * (3.0 - 2.0 * s)
+
+
+@njit(cache=True, inline="always")
+def coefficients(alpha, S, wspin, p, kind, t1x, t1c, n1, t2x, t2y, t2c):
+    """The aerodynamic coefficients at angle of attack ``alpha`` in [-pi/2, pi/2] (rad; > 0 = air from
+    below) and spin parameter ``S`` (AdvR), for every attitude (docs/physics.md, "Outside the measured
+    range").
+
+    Returns ``(CL, CD, CM, Croll, w)``. Inside the measured range ALPHA_LO..ALPHA_HI (-10..30 deg) they
+    are the thesis's: the P&C tables (``kind`` table) or eqs. 3.1, 3.2, 3.4 and the code form of the
+    roll moment (linear). Outside, each is continued by its tangent at the range end and blended, with
+    weight ``w = smoothstep`` over POST_STALL_BLEND_LO / _HI, into the post-stall normal-force model
+    :func:`_plate` anchored at that end; the roll moment fades to 0 with the same weight. C1 in alpha
+    everywhere; at +-90 deg CL = CM = Croll = 0, CD = CD90 and dCD/dalpha = 0.
+    """
+    inside = ALPHA_LO <= alpha <= ALPHA_HI
+    a_b = alpha if inside else (ALPHA_HI if alpha > ALPHA_HI else ALPHA_LO)  # the range end nearest
+    if (kind & 7) != KIND_LINEAR:
+        CL, CD, CM, dCL, dCD, dCM = _spline3(a_b, t1x, t1c, n1)  # slopes unused (and dropped) inside
+        # CRr(alpha, AdvR), interp2 spline. Mirror symmetry makes the roll moment odd in spin; below
+        # the first measured spin row (AdvR = 0.17) it is faded linearly to zero at zero spin, so it
+        # stays continuous (the table's AdvR = 0 row, |CRr| <= 0.002, contradicts that symmetry).
+        Sa = abs(S)
+        Croll = _spline2(alpha, Sa, t2x, t2y, t2c)
+        if Sa < t2y[1]:
+            Croll *= Sa / t2y[1]
+        if S < 0.0:
+            Croll = -Croll
+    else:
+        CL = p[_CLO] + p[_CLA] * a_b  # eq. 3.1
+        alpha0 = -p[_CLO] / p[_CLA]  # zero-lift angle
+        CD = p[_CDO] + p[_CDA] * (a_b - alpha0) * (a_b - alpha0)  # eq. 3.2 (code form)
+        CM = p[_CMO] + p[_CMA] * a_b  # eq. 3.4 without the damping term
+        Croll = math.sqrt(p[_DIAM] / p[_G]) * p[_CRR] * wspin  # roll coefficient, code form (App. B)
+        dCL = p[_CLA]
+        dCD = 2.0 * p[_CDA] * (a_b - alpha0)
+        dCM = p[_CMA]
+    if inside:
+        return CL, CD, CM, Croll, 0.0
+    if alpha > ALPHA_HI:
+        w = _smoothstep((alpha - ALPHA_HI) / POST_STALL_BLEND_HI)
+    else:
+        w = _smoothstep((ALPHA_LO - alpha) / POST_STALL_BLEND_LO)
+    da = alpha - a_b
+    CLp, CDp, CMp = _plate(alpha, a_b, CL, CD)
+    CL = (1.0 - w) * (CL + dCL * da) + w * CLp
+    CD = (1.0 - w) * (CD + dCD * da) + w * CDp
+    CM = (1.0 - w) * (CM + dCM * da) + w * CMp
+    return CL, CD, CM, (1.0 - w) * Croll, w
+
+
+@njit(cache=True, inline="always")
+def _plate(alpha, a_e, CL_e, CD_e):
+    """The post-stall model at ``alpha``, anchored to the coefficients ``CL_e``, ``CD_e`` at the range end
+    ``a_e`` (Viterna & Corrigan 1982; drag term in cos^2 so that dCD/dalpha = 0 face-on)::
+
+        CL = CD90 sin a cos a + A2 cos^2 a / sin a,   A2 = (CL_e - CD90 sin a_e cos a_e) sin a_e / cos^2 a_e
+        CD = CD90 sin^2 a + B2 cos^2 a,               B2 = max(0, CD_e - CD90 sin^2 a_e) / cos^2 a_e
+        CM = XCP_PLATE cos a (CL cos a + CD sin a)    (normal force at a centre of pressure moving to 0)
+    """
+    se = math.sin(a_e)
+    ce2 = 1.0 - se * se
+    sa = math.sin(alpha)
+    ca = math.cos(alpha)
+    a2 = (CL_e - CD90 * se * math.cos(a_e)) * se / ce2
+    b2 = max(CD_e - CD90 * se * se, 0.0) / ce2
+    CL = CD90 * sa * ca + a2 * ca * ca / sa
+    CD = CD90 * sa * sa + b2 * ca * ca
+    return CL, CD, XCP_PLATE * ca * (CL * ca + CD * sa)
 
 
 @njit(cache=True, inline="always")
@@ -214,7 +300,7 @@ def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y,
         ux = vpx / vpmag
         uy = vpy / vpmag
         uz = vpz / vpmag
-    else:  # flow along the axis: any in-plane direction (every term using it is tapered to zero)
+    else:  # flow along the axis: any in-plane direction (every term using it is zero at +-90 deg)
         ax, ay, az = (1.0, 0.0, 0.0) if abs(c3x) < 0.9 else (0.0, 1.0, 0.0)
         ux = ay * c3z - az * c3y
         uy = az * c3x - ax * c3z
@@ -239,33 +325,7 @@ def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y,
     qdyn = 0.5 * p[_RHO] * vmag * vmag
     S = d * wspin / (2.0 * vmag)  # AdvR, spin parameter (App. A)
 
-    # post-stall regularisation (docs/physics.md): identity for |alpha| <= 45 deg
-    aabs = abs(alpha)
-    taper = 1.0
-    a_eval = alpha
-    if aabs > ALPHA_STALL:
-        taper = math.cos(2.0 * (aabs - ALPHA_STALL))
-        a_eval = ALPHA_STALL if alpha > 0 else -ALPHA_STALL
-
-    base_kind = kind & 7
-    if base_kind != KIND_LINEAR:
-        hold = base_kind == KIND_TABLE
-        CL, CD, CM = _spline3(a_eval, t1x, t1c, n1, hold)
-        # CRr(alpha, AdvR), interp2 spline. Mirror symmetry makes the roll moment odd in spin; below
-        # the first measured spin row (AdvR = 0.17) it is faded linearly to zero at zero spin, so it
-        # stays continuous (the table's AdvR = 0 row, |CRr| <= 0.002, contradicts that symmetry).
-        Sa = abs(S)
-        Croll = _spline2(a_eval, Sa, t2x, t2y, t2c)
-        if Sa < t2y[1]:
-            Croll *= Sa / t2y[1]
-        if S < 0.0:
-            Croll = -Croll
-    else:
-        CL = p[_CLO] + p[_CLA] * a_eval  # eq. 3.1
-        alpha0 = -p[_CLO] / p[_CLA]  # zero-lift angle
-        CD = p[_CDO] + p[_CDA] * (a_eval - alpha0) * (a_eval - alpha0)  # eq. 3.2 (code form)
-        CM = p[_CMO] + p[_CMA] * a_eval  # eq. 3.4 without the damping term
-        Croll = math.sqrt(d / p[_G]) * p[_CRR] * wspin  # roll coefficient, code form (App. B)
+    CL, CD, CM, Croll, w = coefficients(alpha, S, wspin, p, kind, t1x, t1c, n1, t2x, t2y, t2c)
 
     # extra force coefficients (effects the thesis lacks; zero in the presets)
     if vmag > 0.0:
@@ -286,9 +346,13 @@ def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y,
         else:
             dC2 = s_
 
-    CLt = CL * taper + dC1 * taper
+    if w > 0.0:  # outside the measured range the identified corrections fade with the tables
+        dC0 *= 1.0 - w
+        dC1 *= 1.0 - w
+        dC2 *= 1.0 - w
+    CLt = CL + dC1
     CDt = CD + dC0
-    CSt = dC2 * taper
+    CSt = dC2
     qa = qdyn * area
     lift = CLt * qa
     drag = CDt * qa
@@ -302,14 +366,17 @@ def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y,
     Fz = lift * Lz - drag * evz + side * Sz
 
     qad = qa * d
-    croll = taper * (Croll + p[_CRP] * w_roll)
-    cpitch = taper * (CM + p[_CMQ] * w_lat)
-    cbar = (1.0 - taper) * 0.5 * (p[_CRP] + p[_CMQ])  # isotropic in-plane damping past stall
-    Mroll = qad * croll
-    Mpitch = qad * cpitch
-    Mx = Mroll * ux + Mpitch * lx + qad * cbar * (w_roll * ux + w_lat * lx) + Mspin * c3x
-    My = Mroll * uy + Mpitch * ly + qad * cbar * (w_roll * uy + w_lat * ly) + Mspin * c3y
-    Mz = Mroll * uz + Mpitch * lz + qad * cbar * (w_roll * uz + w_lat * lz) + Mspin * c3z
+    crp = p[_CRP]
+    cmq = p[_CMQ]
+    if w > 0.0:  # past the measured range the in-plane damping blends to isotropic (face-on flow)
+        cbar = 0.5 * (crp + cmq)
+        crp += w * (cbar - crp)
+        cmq += w * (cbar - cmq)
+    Mroll = qad * (Croll + crp * w_roll)
+    Mpitch = qad * (CM + cmq * w_lat)
+    Mx = Mroll * ux + Mpitch * lx + Mspin * c3x
+    My = Mroll * uy + Mpitch * ly + Mspin * c3y
+    Mz = Mroll * uz + Mpitch * lz + Mspin * c3z
     if diag.shape[0] >= 8:
         diag[0] = alpha
         diag[1] = S
@@ -935,3 +1002,13 @@ def loads_quat(states, P, kind, t1x, t1c, n1, t2x, t2y, t2c, out):
             out[i, k] = diag[k]
         for k in range(6):
             out[i, 8 + k] = F[k]
+
+
+@njit(cache=True)
+def coefficient_curves(alpha, S, wspin, p, kind, t1x, t1c, n1, t2x, t2y, t2c, out):
+    """:func:`coefficients` along body angles of attack ``alpha`` (n,) in [-pi/2, pi/2]:
+    ``out[:, :5]`` = CL, CD, CM, Croll, blend weight."""
+    for i in range(alpha.shape[0]):
+        r = coefficients(alpha[i], S, wspin, p, kind, t1x, t1c, n1, t2x, t2y, t2c)
+        for k in range(5):
+            out[i, k] = r[k]
