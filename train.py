@@ -134,9 +134,9 @@ def make_agent(name: str, args: argparse.Namespace, kwargs: dict[str, Any], prog
 
         return RandomAgent(env, seed=args.seed), time.perf_counter() - t0
     from agents.baselines import HandcraftedThrow, OracleAgent, RandomAgent
-    from frisbee_gym.envs.frisbee_throw import ThrowConfig
+    from frisbee_gym.envs.frisbee_throw import ThrowTask
 
-    cfg = ThrowConfig(**kwargs)
+    cfg = ThrowTask(**kwargs)
     if name == "random":
         return RandomAgent(cfg.action_space(), seed=args.seed), 0.0
     if name == "handcrafted":

@@ -9,7 +9,7 @@ All three have Stable-Baselines3's ``predict(obs, state=None, episode_start=None
   sqrt(distance to target / 25 m) (a range proportional to v^2, anchored at the thesis's 25 m for the
   common throw). The env has no throw-direction action, so its lateral aim is left as it is.
 * :class:`OracleAgent`: the best release for each observation, found by a cross-entropy search over
-  the batched simulator (``ThrowConfig.fly`` = ``simulate_batch``), all observations of a batch searched
+  the batched simulator (``ThrowTask.fly`` = ``simulate_batch``), all observations of a batch searched
   together. It maximises the noise-free reward, so it is the ceiling for an agent that sees the same
   observation (with ``release_noise`` the env still adds its noise to the oracle's release).
 """
@@ -21,16 +21,16 @@ from typing import Any
 
 import numpy as np
 
-from frisbee_gym.envs.frisbee_throw import COMMON_THROW, COMMON_THROW_RANGE_M, ThrowConfig
+from frisbee_gym.envs.frisbee_throw import COMMON_THROW, COMMON_THROW_RANGE_M, ThrowTask
 
 
-def _config(env_or_config: Any) -> ThrowConfig:
-    if isinstance(env_or_config, ThrowConfig):
+def _config(env_or_config: Any) -> ThrowTask:
+    if isinstance(env_or_config, ThrowTask):
         return env_or_config
-    cfg = getattr(getattr(env_or_config, "unwrapped", env_or_config), "config", None)
-    if not isinstance(cfg, ThrowConfig):
+    cfg = getattr(getattr(env_or_config, "unwrapped", env_or_config), "task", None)
+    if not isinstance(cfg, ThrowTask):
         raise TypeError(
-            "expected a FrisbeeThrow env (single, vector or SB3 adapter) or a ThrowConfig, "
+            "expected a FrisbeeThrow env (single, vector or SB3 adapter) or a ThrowTask, "
             f"got {type(env_or_config).__name__}"
         )
     return cfg
@@ -45,8 +45,8 @@ def _batch(obs: Any, dim: int) -> tuple[np.ndarray, bool]:
     return o, single
 
 
-def decode_observation(cfg: ThrowConfig, obs: Any) -> tuple[np.ndarray, np.ndarray]:
-    """(targets (n, 2) in m, winds (n, 3) in m/s) from observations, inverting ``ThrowConfig.observe``."""
+def decode_observation(cfg: ThrowTask, obs: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(targets (n, 2) in m, winds (n, 3) in m/s) from observations, inverting ``ThrowTask.observe``."""
     o, _ = _batch(obs, cfg.obs_dim)
     n = len(o)
     targets = np.zeros((n, 2))
@@ -85,21 +85,21 @@ class HandcraftedThrow:
     """The thesis's common throw (Sec. 2.4.3), in target mode with its speed scaled to the target distance."""
 
     def __init__(self, env: Any) -> None:
-        self.config = _config(env)
+        self.task = _config(env)
 
     def release(self, obs: Any) -> np.ndarray:
         """(n, 5) physical releases for the observations."""
-        o, _ = _batch(obs, self.config.obs_dim)
+        o, _ = _batch(obs, self.task.obs_dim)
         rel = np.tile(np.asarray(COMMON_THROW, float), (len(o), 1))
-        if self.config.has_target:
-            targets, _ = decode_observation(self.config, o)
+        if self.task.has_target:
+            targets, _ = decode_observation(self.task, o)
             dist = np.hypot(targets[:, 0], targets[:, 1])
             rel[:, 0] = COMMON_THROW[0] * np.sqrt(dist / COMMON_THROW_RANGE_M)
         return rel
 
     def predict(self, obs: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
-        o, single = _batch(obs, self.config.obs_dim)
-        a = self.config.release_to_action(self.release(o)).astype(np.float32)
+        o, single = _batch(obs, self.task.obs_dim)
+        a = self.task.release_to_action(self.release(o)).astype(np.float32)
         return (a[0] if single else a), None
 
 
@@ -107,7 +107,7 @@ class OracleAgent:
     """Best release per observation by a batched cross-entropy search over the simulator.
 
     Args:
-        env: a FrisbeeThrow env or its ``ThrowConfig``.
+        env: a FrisbeeThrow env or its ``ThrowTask``.
         population: samples per observation and iteration.
         iterations: CEM iterations after the first, uniform, sample of ``4 * population``.
         elite_frac: share of the population that sets the next mean and spread.
@@ -128,9 +128,9 @@ class OracleAgent:
         show_progress: bool = False,
         search_tolerances: dict[str, float] | None = None,
     ) -> None:
-        self.config = _config(env)
+        self.task = _config(env)
         # the search may fly with looser integrator tolerances than the env (rtol/atol); None: the env's own
-        self.search_config = dataclasses.replace(self.config, **search_tolerances) if search_tolerances else self.config
+        self.search_config = dataclasses.replace(self.task, **search_tolerances) if search_tolerances else self.task
         self.population = int(population)
         self.iterations = int(iterations)
         self.n_elite = max(2, int(round(elite_frac * self.population)))
@@ -180,13 +180,13 @@ class OracleAgent:
         return best_a, best_s
 
     def predict(self, obs: Any, state: Any = None, episode_start: Any = None, deterministic: bool = True):
-        o, single = _batch(obs, self.config.obs_dim)
+        o, single = _batch(obs, self.task.obs_dim)
         o32 = o.astype(np.float32)
         keys = [row.tobytes() for row in o32]
         todo = sorted({k: i for i, k in enumerate(keys) if k not in self._cache}.items(), key=lambda kv: kv[1])
         if todo:
             idx = np.array([i for _, i in todo])
-            targets, winds = decode_observation(self.config, o[idx])
+            targets, winds = decode_observation(self.task, o[idx])
             best_a, best_s = self.search(targets, winds)
             for (k, _), act, s in zip(todo, best_a, best_s, strict=True):
                 self._cache[k] = (act, float(s))

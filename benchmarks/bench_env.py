@@ -24,7 +24,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 from tqdm.auto import tqdm
 
 import frisbee_gym  # noqa: F401
-from frisbee_gym.envs.frisbee_throw import FrisbeeThrowEnv, ThrowConfig
+from frisbee_gym.envs.frisbee_throw import FrisbeeThrowEnv, ThrowTask
 
 
 def _rate(fn: Any, steps_per_call: int, min_seconds: float) -> float:
@@ -82,7 +82,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     rows[f"native vector env x{n}"] = _rate(lambda: native.step(actions), n, args.seconds)
     bar.update()
 
-    cfg = ThrowConfig(**kw)
+    cfg = ThrowTask(**kw)
     release = cfg.action_to_release(actions.astype(np.float64))
     winds = np.zeros((n, 3))
     rows[f"simulate_batch x{n} (ceiling)"] = _rate(lambda: cfg.fly(release, winds), n, args.seconds)

@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import frisbee_gym  # noqa: F401  (registers the envs)
-from frisbee_gym.envs.frisbee_throw import COMMON_THROW, FrisbeeThrowEnv, ThrowConfig
+from frisbee_gym.envs.frisbee_throw import COMMON_THROW, FrisbeeThrowEnv, ThrowTask
 
 CONFIGS = {
     "distance": dict(reward="distance"),
@@ -25,7 +25,7 @@ CONFIGS = {
 
 
 def release_action(env, release) -> np.ndarray:
-    return env.unwrapped.config.release_to_action(release).astype(np.float32)
+    return env.unwrapped.task.release_to_action(release).astype(np.float32)
 
 
 def test_registered_under_both_ids():
@@ -66,7 +66,7 @@ def test_common_throw_matches_the_thesis():
 
 def test_action_box_maps_linearly_onto_the_documented_ranges():
     env = FrisbeeThrowEnv(speed_range=(8.0, 20.0), spin_range=(20.0, 60.0))
-    cfg = env.config
+    cfg = env.task
     lo, hi = cfg.action_to_release(-np.ones((1, 5)))[0], cfg.action_to_release(np.ones((1, 5)))[0]
     assert lo.tolist() == [8.0, 20.0, -10.0, -30.0, -10.0]
     assert hi.tolist() == [20.0, 60.0, 30.0, 30.0, 20.0]
@@ -87,14 +87,14 @@ def test_galilean_invariance_of_a_horizontal_headwind():
     windy = FrisbeeThrowEnv(wind=(w, 0.0, 0.0))
     still.reset(seed=0)
     windy.reset(seed=0)
-    _, _, _, _, a = still.step(still.config.release_to_action([s - w, 50.0, 5.0, 3.0, 5.0]))
-    _, _, _, _, b = windy.step(windy.config.release_to_action([s, 50.0, 5.0, 3.0, 5.0]))
+    _, _, _, _, a = still.step(still.task.release_to_action([s - w, 50.0, 5.0, 3.0, 5.0]))
+    _, _, _, _, b = windy.step(windy.task.release_to_action([s, 50.0, 5.0, 3.0, 5.0]))
     assert b["flight_time"] == pytest.approx(a["flight_time"], abs=1e-5)
     assert b["landing_y"] == pytest.approx(a["landing_y"], abs=1e-4)
     assert b["landing_x"] == pytest.approx(a["landing_x"] + w * a["flight_time"], abs=1e-4)
     # and the wind is felt: the same release lands elsewhere in still air
     assert (
-        abs(b["landing_x"] - (still.step(still.config.release_to_action([s, 50, 5, 3, 5]))[4]["landing_x"]))
+        abs(b["landing_x"] - (still.step(still.task.release_to_action([s, 50, 5, 3, 5]))[4]["landing_x"]))
         > 1.0
     )
 
@@ -102,7 +102,7 @@ def test_galilean_invariance_of_a_horizontal_headwind():
 def test_target_reward_parts_hit_and_miss():
     env = FrisbeeThrowEnv()
     env.reset(seed=0)
-    a = env.config.release_to_action(COMMON_THROW)
+    a = env.task.release_to_action(COMMON_THROW)
     land = env.step(a)[4]
     x, y = land["landing_x"], land["landing_y"]
     # a target exactly where the common throw lands: miss 0, a hit, reward = the bonus
@@ -156,36 +156,36 @@ def test_same_seed_same_result_and_seeds_differ():
 def test_release_noise_is_gaussian_with_the_given_std_and_clipped():
     env = FrisbeeThrowEnv(release_noise=(1.0, 0.0, 0.0, 0.0, 2.0))
     env.reset(seed=0)
-    rel = env.config.action_to_release(np.zeros((1, 5)))[0]
-    z = np.array([env.config.draw_noise(env.np_random) for _ in range(4000)])
-    flown = env.config.apply_noise(np.tile(rel, (4000, 1)), z)
+    rel = env.task.action_to_release(np.zeros((1, 5)))[0]
+    z = np.array([env.task.draw_noise(env.np_random) for _ in range(4000)])
+    flown = env.task.apply_noise(np.tile(rel, (4000, 1)), z)
     assert np.std(flown[:, 0]) == pytest.approx(1.0, rel=0.05)  # 4000 draws: sampling error ~1.1 %
     assert np.std(flown[:, 4]) == pytest.approx(2.0, rel=0.05)
     assert np.all(flown[:, 1:4] == rel[1:4])
-    edge = env.config.apply_noise(env.config.action_to_release(np.ones((1, 5))), np.full((1, 5), 3.0))
-    assert np.all(edge <= env.config._hi)
+    edge = env.task.apply_noise(env.task.action_to_release(np.ones((1, 5))), np.full((1, 5), 3.0))
+    assert np.all(edge <= env.task._hi)
 
 
 def test_targets_follow_the_documented_distribution():
     env = FrisbeeThrowEnv(reward="target", target_x_range=(20.0, 30.0), target_y_range=(-4.0, 4.0))
     env.reset(seed=0)
-    t = np.array([env.config.draw_episode(env.np_random)[0] for _ in range(3000)])
+    t = np.array([env.task.draw_episode(env.np_random)[0] for _ in range(3000)])
     assert t[:, 0].min() >= 20 and t[:, 0].max() <= 30 and t[:, 1].min() >= -4 and t[:, 1].max() <= 4
     assert t.mean(axis=0) == pytest.approx([25.0, 0.0], abs=0.25)  # uniform: std of the mean 0.05, 0.04 m
     from agents.baselines import decode_observation
 
-    obs = env.config.observe(t[:5], np.zeros((5, 3)))
-    assert decode_observation(env.config, obs)[0] == pytest.approx(t[:5], abs=1e-5)
+    obs = env.task.observe(t[:5], np.zeros((5, 3)))
+    assert decode_observation(env.task, obs)[0] == pytest.approx(t[:5], abs=1e-5)
 
 
 def test_random_wind_is_horizontal_and_in_range():
     env = FrisbeeThrowEnv(wind="random", wind_speed_range=(1.0, 4.0))
     env.reset(seed=0)
-    w = np.array([env.config.draw_episode(env.np_random)[1] for _ in range(500)])
+    w = np.array([env.task.draw_episode(env.np_random)[1] for _ in range(500)])
     speed = np.hypot(w[:, 0], w[:, 1])
     assert np.all(w[:, 2] == 0) and speed.min() >= 1.0 and speed.max() <= 4.0
     obs, info = env.reset(seed=2)
-    assert obs[1:] * env.config.wind_scale == pytest.approx([info["wind_x"], info["wind_y"], 0.0], abs=1e-5)
+    assert obs[1:] * env.task.wind_scale == pytest.approx([info["wind_x"], info["wind_y"], 0.0], abs=1e-5)
 
 
 @settings(max_examples=40, deadline=None)
@@ -200,7 +200,7 @@ def test_any_action_in_the_box_gives_finite_results(action):
 
 def test_box_corners_give_finite_results():
     corners = np.array(np.meshgrid(*[[-1.0, 1.0]] * 5)).reshape(5, -1).T
-    cfg = ThrowConfig(reward="distance")
+    cfg = ThrowTask(reward="distance")
     release = cfg.action_to_release(corners)
     reward, info = cfg.outcome(
         cfg.fly(release, np.zeros((32, 3))), release, np.zeros((32, 2)), np.zeros((32, 3))
@@ -272,7 +272,7 @@ def test_default_integrator_accuracy_matches_docs():
     rtol 1e-10 DP5 solution, with a little headroom for the smaller sample: median < 1.5 mm, p99 < 3 cm."""
     from frisbee_gym.physics import simulate_batch
 
-    cfg = ThrowConfig()
+    cfg = ThrowTask()
     rng = np.random.default_rng(7)
     release = cfg.action_to_release(rng.uniform(-1, 1, (400, 5)))
     winds = np.zeros((400, 3))

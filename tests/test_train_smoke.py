@@ -12,7 +12,7 @@ import pytest
 import frisbee_gym  # noqa: F401
 from agents.baselines import HandcraftedThrow, OracleAgent, RandomAgent
 from agents.sb3 import evaluate, train
-from frisbee_gym.envs.frisbee_throw import COMMON_THROW, FrisbeeThrowEnv, ThrowConfig
+from frisbee_gym.envs.frisbee_throw import COMMON_THROW, FrisbeeThrowEnv, ThrowTask
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -20,7 +20,7 @@ import train as train_script  # noqa: E402
 
 
 def test_handcrafted_is_the_thesis_common_throw():
-    cfg = ThrowConfig()
+    cfg = ThrowTask()
     a, _ = HandcraftedThrow(cfg).predict(np.ones((3, 1), np.float32))
     assert cfg.action_to_release(a) == pytest.approx(np.tile(COMMON_THROW, (3, 1)), abs=1e-5)
     ev = evaluate(HandcraftedThrow(cfg), n_episodes=5)
@@ -33,14 +33,14 @@ def test_handcrafted_is_the_thesis_common_throw():
 
 
 def test_handcrafted_target_speed_scales_with_the_target_distance():
-    cfg = ThrowConfig(reward="target")
+    cfg = ThrowTask(reward="target")
     obs = cfg.observe(np.array([[25.0, 0.0], [45.0, 0.0], [15.0, 0.0]]), np.zeros((3, 3)))
     rel = HandcraftedThrow(cfg).release(obs)
     assert rel[:, 0] == pytest.approx(14.0 * np.sqrt(np.array([25.0, 45.0, 15.0]) / 25.0), rel=1e-5)
 
 
 def test_oracle_beats_the_handcrafted_throw_and_its_score_is_what_the_env_pays():
-    cfg = ThrowConfig()
+    cfg = ThrowTask()
     oracle = OracleAgent(cfg, population=64, iterations=3)
     ev_o = evaluate(oracle, n_episodes=4)
     ev_h = evaluate(HandcraftedThrow(cfg), n_episodes=4)
@@ -51,7 +51,7 @@ def test_oracle_beats_the_handcrafted_throw_and_its_score_is_what_the_env_pays()
 
 
 def test_oracle_in_target_mode_searches_each_target():
-    cfg = ThrowConfig(reward="target")
+    cfg = ThrowTask(reward="target")
     oracle = OracleAgent(cfg, population=64, iterations=4)
     ev = evaluate(oracle, env_kwargs=dict(reward="target"), n_episodes=6)
     ev_r = evaluate(RandomAgent(cfg.action_space(), seed=0), env_kwargs=dict(reward="target"), n_episodes=6)
@@ -60,8 +60,8 @@ def test_oracle_in_target_mode_searches_each_target():
 
 
 def test_random_agent_is_seeded():
-    a = RandomAgent(ThrowConfig().action_space(), seed=3).predict(np.ones((4, 1)))[0]
-    b = RandomAgent(ThrowConfig().action_space(), seed=3).predict(np.ones((4, 1)))[0]
+    a = RandomAgent(ThrowTask().action_space(), seed=3).predict(np.ones((4, 1)))[0]
+    b = RandomAgent(ThrowTask().action_space(), seed=3).predict(np.ones((4, 1)))[0]
     assert np.array_equal(a, b) and a.shape == (4, 5) and np.all(np.abs(a) <= 1)
 
 

@@ -118,7 +118,7 @@ def test_sb3_adapter_follows_the_vecenv_contract():
         assert d["TimeLimit.truncated"] is False
         assert d["episode"]["r"] == ref_r[i] and d["episode"]["l"] == 1
         assert d["reward_miss"] + d["reward_hit"] == ref_r[i]
-    assert venv.get_attr("config") == [ref.config] * 4
+    assert venv.get_attr("task") == [ref.task] * 4
     assert venv.env_is_wrapped(gym.Wrapper) == [False] * 4
 
 

@@ -1,9 +1,9 @@
 """``FrisbeeThrow-v0``: choose the release of one throw; the flight core flies the disc.
 
-The numerical work (action -> release, release noise, rewards, observations) lives in
-:class:`ThrowConfig`, which works on batches. The single env calls it with a batch of one and the native
-vector env (:mod:`frisbee_gym.envs.vector`) with a batch of ``num_envs``, so that both give the same numbers
-by construction.
+The task (action -> release, release noise, episode draws, observations, the flight and its score)
+lives in :class:`ThrowTask`, which works on batches. The native vector env (:mod:`frisbee_gym.envs.vector`)
+calls it with a batch of ``num_envs``; the single env with one release, through the flight core's
+single-flight path (:class:`~frisbee_gym.physics.Flyer`), which gives the same landing.
 """
 
 from __future__ import annotations
@@ -16,7 +16,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from frisbee_gym.physics import MODEL_NAMES, Air, Disc, release_states, simulate, simulate_batch
+from frisbee_gym.envs.targets import TargetSpec, check_pair
+from frisbee_gym.physics import MODEL_NAMES, AeroModel, Air, Disc, Flyer, release_states, simulate, simulate_batch
 
 ACTION_NAMES = ("speed", "spin", "pitch", "roll", "aoa")
 """The five release quantities, in the order of the action vector."""
@@ -28,40 +29,18 @@ COMMON_THROW = (14.0, 50.0, 11.0, 0.0, 5.0)
 # Its downrange distance in the thesis (Sec. 2.4.3: "about 25 m" with the Potts & Crowther tables).
 COMMON_THROW_RANGE_M = 25.0
 
-INFO_KEYS = (
-    "release_speed",
-    "release_spin",
-    "release_pitch",
-    "release_roll",
-    "release_aoa",
-    "landing_x",
-    "landing_y",
-    "flight_time",
-    "peak_height",
-    "landing_speed",
-    "landed",
-    "wind_x",
-    "wind_y",
-    "wind_z",
-)
-TARGET_INFO_KEYS = ("target_x", "target_y", "miss_distance", "hit")
-
-
-def _pair(name: str, value: Any) -> tuple[float, float]:
-    try:
-        lo, hi = (float(v) for v in value)
-    except (TypeError, ValueError) as err:
-        raise ValueError(f"{name} must be a (low, high) pair of numbers, got {value!r}") from err
-    if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
-        raise ValueError(f"{name} must be finite with low <= high, got {value!r}")
-    return lo, hi
+#: The integrator both envs fly the released disc with: IMEX ``ark3`` at rtol 3e-3 (over 4,000 random
+#: releases the landing is within 0.6 mm of the converged solution at the median and 2 cm at the 99th
+#: percentile, docs/envs.md).
+FLIGHT_INTEGRATOR: dict[str, Any] = {"method": "ark3", "rtol": 3e-3, "atol": 3e-4}
 
 
 @dataclass(frozen=True)
-class ThrowConfig:
-    """Everything that defines a ``FrisbeeThrow`` task; the keyword arguments of both envs.
+class ThrowTask:
+    """The ``FrisbeeThrow`` task: it draws episodes, maps actions to releases, observes, flies and scores.
 
-    See :class:`FrisbeeThrowEnv` for the meaning of each field.
+    Its fields are the keyword arguments of :class:`FrisbeeThrowEnv` and of the native vector env (see
+    there for their meaning); their defaults are those of the envs.
     """
 
     reward: str = "distance"
@@ -83,37 +62,42 @@ class ThrowConfig:
     disc: Disc | None = None
     air: Air | None = None
     t_end: float = 30.0
-    method: str = "ark3"
-    rtol: float | None = 3e-3
-    atol: float | None = 3e-4
+    method: str = FLIGHT_INTEGRATOR["method"]
+    rtol: float | None = FLIGHT_INTEGRATOR["rtol"]
+    atol: float | None = FLIGHT_INTEGRATOR["atol"]
     # derived, filled in __post_init__
     _lo: np.ndarray = field(init=False, repr=False, compare=False)
     _hi: np.ndarray = field(init=False, repr=False, compare=False)
     _fixed_wind: np.ndarray = field(init=False, repr=False, compare=False)
+    _targets: TargetSpec = field(init=False, repr=False, compare=False)
+    _flyer: Flyer | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.reward not in ("distance", "target"):
             raise ValueError(f"reward must be 'distance' or 'target', got {self.reward!r}")
         ranges = [
-            _pair(f"{n}_range", getattr(self, f"{n}_range"))
+            check_pair(f"{n}_range", getattr(self, f"{n}_range"))
             for n in ("speed", "spin", "pitch", "roll", "aoa")
         ]
         if ranges[0][0] <= 0.0:
             raise ValueError(f"speed_range must be positive, got {self.speed_range!r}")
         for name in ("speed", "spin", "pitch", "roll", "aoa"):
             object.__setattr__(self, f"{name}_range", ranges[ACTION_NAMES.index(name)])
-        for name in ("target_x_range", "target_y_range", "wind_speed_range"):
-            object.__setattr__(self, name, _pair(name, getattr(self, name)))
+        targets = TargetSpec(x_range=self.target_x_range, y_range=self.target_y_range,
+                             hit_radius=self.hit_radius, hit_bonus=self.hit_bonus, miss_weight=self.miss_weight)
+        object.__setattr__(self, "_targets", targets)
+        object.__setattr__(self, "target_x_range", targets.x_range)
+        object.__setattr__(self, "target_y_range", targets.y_range)
+        object.__setattr__(self, "wind_speed_range", check_pair("wind_speed_range", self.wind_speed_range))
         if self.wind_speed_range[0] < 0:
             raise ValueError(f"wind_speed_range must be >= 0, got {self.wind_speed_range!r}")
-        for name in ("release_height", "hit_radius", "hit_bonus", "miss_weight", "t_end"):
+        for name in ("release_height", "t_end"):
             v = float(getattr(self, name))
-            if not math.isfinite(v) or v < 0 or (name in ("release_height", "t_end") and v == 0):
-                raise ValueError(
-                    f"{name} must be a finite {'positive' if name != 'hit_bonus' else 'non-negative'}"
-                    f" number, got {getattr(self, name)!r}"
-                )
+            if not math.isfinite(v) or v <= 0:
+                raise ValueError(f"{name} must be a finite positive number, got {getattr(self, name)!r}")
             object.__setattr__(self, name, v)
+        for name in ("hit_radius", "hit_bonus", "miss_weight"):
+            object.__setattr__(self, name, getattr(targets, name))
         if self.method not in ("ark3", "dp5"):
             raise ValueError(f"method must be 'ark3' or 'dp5', got {self.method!r}")
         for name in ("rtol", "atol"):
@@ -158,6 +142,16 @@ class ThrowConfig:
         object.__setattr__(self, "_lo", lo)
         object.__setattr__(self, "_hi", hi)
         object.__setattr__(self, "_fixed_wind", fixed)
+        flyer = None  # the single-flight path needs the flight core's own tolerances spelled out
+        if self.rtol is not None and self.atol is not None:
+            flyer = Flyer(model=self.model, disc=self.disc, air=self.air, method=self.method, rtol=self.rtol,
+                          atol=self.atol, t_end=self.t_end)
+        object.__setattr__(self, "_flyer", flyer)
+
+    @property
+    def targets(self) -> TargetSpec:
+        """The target ranges and reward constants (shared with ``ArmThrow-v0``)."""
+        return self._targets
 
     # ----------------------------------------------------------------- spaces
     @property
@@ -189,6 +183,15 @@ class ThrowConfig:
         return spaces.Box(-1.0, 1.0, (5,), dtype=np.float32)
 
     # ----------------------------------------------------------------- mapping
+    def check_action(self, action: Any) -> np.ndarray:
+        """One action (5,) as float64, clipped to the box; ValueError on NaN/inf or a wrong shape."""
+        a = np.asarray(action, dtype=np.float64)
+        if a.shape != (5,):
+            raise ValueError(f"action must have shape (5,) (speed, spin, pitch, roll, aoa), got {a.shape}")
+        if not np.isfinite(a).all():
+            raise ValueError(f"action must be finite (no NaN/inf), got {action!r}")
+        return a.clip(-1.0, 1.0)
+
     def check_actions(self, actions: Any, n: int | None = None) -> np.ndarray:
         """(n, 5) float64 actions from anything array-like; ValueError on NaN/inf or a wrong shape.
 
@@ -225,15 +228,7 @@ class ThrowConfig:
     # ----------------------------------------------------------------- random draws (one env's rng)
     def draw_episode(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """Draw one episode's target (2,) and wind (3,) from one env's generator, in this fixed order."""
-        target = np.zeros(2)
-        if self.has_target:
-            u = rng.uniform(size=2)
-            target = np.array(
-                [
-                    self.target_x_range[0] + u[0] * (self.target_x_range[1] - self.target_x_range[0]),
-                    self.target_y_range[0] + u[1] * (self.target_y_range[1] - self.target_y_range[0]),
-                ]
-            )
+        target = self._targets.draw(rng) if self.has_target else np.zeros(2)
         wind = np.array(self._fixed_wind)
         if self.wind == "random":
             u = rng.uniform(size=2)
@@ -253,10 +248,7 @@ class ThrowConfig:
         wind = np.asarray(wind, float).reshape(-1, 3)
         parts = [np.full((len(target), 1), self.release_height)]
         if self.has_target:
-            (x0, x1), (y0, y1) = self.target_x_range, self.target_y_range
-            tx = np.where(x1 > x0, 2.0 * (target[:, 0] - x0) / max(x1 - x0, 1e-300) - 1.0, 0.0)
-            ty = np.where(y1 > y0, 2.0 * (target[:, 1] - y0) / max(y1 - y0, 1e-300) - 1.0, 0.0)
-            parts.append(np.stack([tx, ty], axis=1))
+            parts.append(self._targets.observe(target))
         if self.has_wind:
             parts.append(wind / self.wind_scale)
         return np.concatenate(parts, axis=1).astype(np.float32)
@@ -290,7 +282,7 @@ class ThrowConfig:
         release = np.asarray(release, float).reshape(-1, 5)
         target = np.asarray(target, float).reshape(-1, 2)
         wind = np.asarray(wind, float).reshape(-1, 3)
-        landing = np.asarray(result.landing_position, float)
+        landing = np.asarray(result.final_state[:, :3], float)  # where it landed, or was at t_end
         info: dict[str, np.ndarray] = {f"release_{n}": release[:, i] for i, n in enumerate(ACTION_NAMES)}
         info.update(
             landing_x=landing[:, 0],
@@ -310,24 +302,48 @@ class ThrowConfig:
                 "the flight core returned a non-finite landing for the release "
                 f"{dict(zip(ACTION_NAMES, release[i].tolist(), strict=True))} with wind {wind[i].tolist()}"
             )
+        return self._score(info, target)
+
+    def _score(self, info: dict[str, Any], target: np.ndarray) -> tuple[Any, dict[str, Any]]:
+        """Add the target columns and the ``reward_*`` parts to ``info``; the reward is their sum, in the
+        order they are listed (scalars or arrays alike)."""
         if self.has_target:
-            miss = np.hypot(landing[:, 0] - target[:, 0], landing[:, 1] - target[:, 1])
-            hit = miss <= self.hit_radius
-            parts = {
-                "reward_miss": -self.miss_weight * miss,
-                "reward_hit": np.where(hit, self.hit_bonus, 0.0),
-            }
-            info.update(target_x=target[:, 0], target_y=target[:, 1], miss_distance=miss, hit=hit)
+            tx, ty = target[..., 0], target[..., 1]
+            sc = self._targets.score(info["landing_x"], info["landing_y"], tx, ty)
+            info.update(target_x=tx, target_y=ty, miss_distance=sc["miss_distance"], hit=sc["hit"])
+            parts = {"reward_miss": sc["reward_miss"], "reward_hit": sc["reward_hit"]}
         else:
-            parts = {"reward_distance": np.asarray(result.range_m, float).copy()}
-        reward = np.zeros(len(release))
-        for value in parts.values():  # the same order as the parts are listed in info
+            parts = {"reward_distance": info["landing_x"]}
+        reward = 0.0
+        for value in parts.values():
             reward = reward + value
         info.update(parts)
         return reward, info
 
-    def reward_keys(self) -> tuple[str, ...]:
-        return ("reward_miss", "reward_hit") if self.has_target else ("reward_distance",)
+    def fly_one(self, release: np.ndarray, target: np.ndarray, wind: np.ndarray) -> tuple[float, dict[str, Any]]:
+        """One physical release (5,) flown in ``wind`` (3,) with the single-flight path and scored against
+        ``target`` (2,): the reward and the info dict of :class:`FrisbeeThrowEnv` (Python scalars). The
+        same numbers as :meth:`fly` and :meth:`outcome` on a batch of one."""
+        if self._flyer is None:  # the flight core's tight defaults: the general path
+            reward, info = self.outcome(self.fly(release[None], wind[None]), release[None], target[None],
+                                        wind[None])
+            return float(reward[0]), {k: _scalar(v[0]) for k, v in info.items()}
+        r = release.tolist()
+        w = wind.tolist()
+        out = self._flyer.fly_release(*r, height=self.release_height, wind=w)
+        if not (math.isfinite(out.landing_x) and math.isfinite(out.landing_y) and math.isfinite(out.flight_time_s)):
+            raise RuntimeError(f"the flight core returned a non-finite landing for the release "
+                               f"{dict(zip(ACTION_NAMES, r, strict=True))} with wind {w}")
+        info: dict[str, Any] = {f"release_{n}": v for n, v in zip(ACTION_NAMES, r, strict=True)}
+        info.update(landing_x=out.landing_x, landing_y=out.landing_y, flight_time=out.flight_time_s,
+                    peak_height=out.peak_height_m, landing_speed=out.landing_speed_m_s, landed=out.landed,
+                    wind_x=w[0], wind_y=w[1], wind_z=w[2])
+        reward, info = self._score(info, target)
+        if self.has_target:
+            for k in ("target_x", "target_y", "miss_distance", "reward_miss", "reward_hit"):
+                info[k] = float(info[k])
+            info["hit"] = bool(info["hit"])
+        return float(reward), info
 
 
 def _scalar(v: Any) -> Any:
@@ -423,68 +439,97 @@ class FrisbeeThrowEnv(gym.Env[np.ndarray, np.ndarray]):
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 4}
 
-    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        *,
+        reward: str = ThrowTask.reward,
+        speed_range: tuple[float, float] = ThrowTask.speed_range,
+        spin_range: tuple[float, float] = ThrowTask.spin_range,
+        pitch_range: tuple[float, float] = ThrowTask.pitch_range,
+        roll_range: tuple[float, float] = ThrowTask.roll_range,
+        aoa_range: tuple[float, float] = ThrowTask.aoa_range,
+        release_height: float = ThrowTask.release_height,
+        target_x_range: tuple[float, float] = ThrowTask.target_x_range,
+        target_y_range: tuple[float, float] = ThrowTask.target_y_range,
+        hit_radius: float = ThrowTask.hit_radius,
+        hit_bonus: float = ThrowTask.hit_bonus,
+        miss_weight: float = ThrowTask.miss_weight,
+        wind: str | tuple[float, float, float] | None = ThrowTask.wind,
+        wind_speed_range: tuple[float, float] = ThrowTask.wind_speed_range,
+        release_noise: tuple[float, float, float, float, float] = ThrowTask.release_noise,
+        model: str | AeroModel = ThrowTask.model,
+        disc: Disc | None = ThrowTask.disc,
+        air: Air | None = ThrowTask.air,
+        t_end: float = ThrowTask.t_end,
+        method: str = ThrowTask.method,
+        rtol: float | None = ThrowTask.rtol,
+        atol: float | None = ThrowTask.atol,
+    ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
             )
         self.render_mode = render_mode
-        self.config = ThrowConfig(**kwargs)
-        self.action_space = self.config.action_space()
-        self.observation_space = self.config.observation_space()
+        self.task = ThrowTask(
+            reward=reward, speed_range=speed_range, spin_range=spin_range, pitch_range=pitch_range,
+            roll_range=roll_range, aoa_range=aoa_range, release_height=release_height,
+            target_x_range=target_x_range, target_y_range=target_y_range, hit_radius=hit_radius,
+            hit_bonus=hit_bonus, miss_weight=miss_weight, wind=wind, wind_speed_range=wind_speed_range,
+            release_noise=release_noise, model=model, disc=disc, air=air, t_end=t_end, method=method,
+            rtol=rtol, atol=atol,
+        )
+        self.action_space = self.task.action_space()
+        self.observation_space = self.task.observation_space()
         self._target = np.zeros(2)
         self._wind = np.zeros(3)
+        self._obs = self.task.observe(self._target, self._wind)[0]
         self._last: dict[str, Any] | None = None
-        self._done = False
         self._fig: Any = None
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        self._target, self._wind = self.config.draw_episode(self.np_random)
-        self._last = None
-        self._done = False
-        obs = self.config.observe(self._target, self._wind)[0]
+        task = self.task
         info: dict[str, Any] = {}
-        if self.config.has_target:
-            info.update(target_x=float(self._target[0]), target_y=float(self._target[1]))
-        if self.config.has_wind:
-            info.update(wind_x=float(self._wind[0]), wind_y=float(self._wind[1]), wind_z=float(self._wind[2]))
-        return obs, info
+        if task.has_target or task.has_wind:  # otherwise the episode draws nothing and observes a constant
+            self._target, self._wind = task.draw_episode(self.np_random)
+            self._obs = task.observe(self._target, self._wind)[0]
+            if task.has_target:
+                info.update(target_x=float(self._target[0]), target_y=float(self._target[1]))
+            if task.has_wind:
+                info.update(wind_x=float(self._wind[0]), wind_y=float(self._wind[1]), wind_z=float(self._wind[2]))
+        self._last = None
+        return self._obs.copy(), info
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        cfg = self.config
-        a = cfg.check_actions(action)
-        release = cfg.action_to_release(a)
-        if cfg.noisy:
-            release = cfg.apply_noise(release, cfg.draw_noise(self.np_random)[None])
-        result = cfg.fly(release, self._wind[None])
-        reward, info_arr = cfg.outcome(result, release, self._target[None], self._wind[None])
-        info = {k: _scalar(v[0]) for k, v in info_arr.items()}
-        self._last = dict(release=release[0], wind=self._wind.copy(), target=self._target.copy(), info=info)
-        self._done = True
-        obs = cfg.observe(self._target, self._wind)[0]
+        task = self.task
+        release = task.action_to_release(task.check_action(action))
+        if task.noisy:
+            release = task.apply_noise(release, task.draw_noise(self.np_random))
+        reward, info = task.fly_one(release, self._target, self._wind)
+        self._last = dict(release=release, wind=self._wind.copy(), target=self._target.copy(), info=info)
         if self.render_mode == "human":
             self.render()
         # float(sum of the float parts, in order) equals the reward exactly
-        return obs, float(reward[0]), True, False, info
+        return self._obs.copy(), reward, True, False, info
 
     # ----------------------------------------------------------------- rendering
     def _trajectory(self) -> np.ndarray:
         assert self._last is not None
         from frisbee_gym.physics import Air as _Air
 
-        base = self.config.air if self.config.air is not None else _Air()
+        base = self.task.air if self.task.air is not None else _Air()
         air = _Air(density=base.density, wind=tuple(self._last["wind"]), gravity=base.gravity)
-        state = self.config.initial_states(self._last["release"][None])[0]
+        state = self.task.initial_states(self._last["release"][None])[0]
         flight = simulate(
             state,
-            model=self.config.model,
-            disc=self.config.disc,
+            model=self.task.model,
+            disc=self.task.disc,
             air=air,
-            t_end=self.config.t_end,
-            **self.config._tolerances(),
+            t_end=self.task.t_end,
+            **self.task._tolerances(),
         )
         return np.asarray(flight.position, float)
 
@@ -499,7 +544,7 @@ class FrisbeeThrowEnv(gym.Env[np.ndarray, np.ndarray]):
         from frisbee_gym.envs.render import flight_rgb, show_rgb
 
         tracks = [] if self._last is None else [self._trajectory()]
-        target = self._target if self.config.has_target else None
+        target = self._target if self.task.has_target else None
         title = "FrisbeeThrow-v0"
         if self._last is not None:
             i = self._last["info"]
@@ -507,8 +552,8 @@ class FrisbeeThrowEnv(gym.Env[np.ndarray, np.ndarray]):
         frame = flight_rgb(
             tracks,
             target=target,
-            hit_radius=self.config.hit_radius if target is not None else None,
-            wind=self._wind if self.config.has_wind else None,
+            hit_radius=self.task.hit_radius if target is not None else None,
+            wind=self._wind if self.task.has_wind else None,
             title=title,
         )
         if self.render_mode == "human":

@@ -3,7 +3,7 @@
 * :class:`FrisbeeThrowVectorEnv` is a ``gymnasium.vector.VectorEnv`` (what
   ``gym.make_vec("FrisbeeThrow-v0", num_envs=N)`` returns). Each sub-env keeps its own generator, seeded
   like ``SyncVectorEnv`` seeds its sub-envs (``seed + i``), and all the per-throw numbers come from the
-  same :class:`~frisbee_gym.envs.frisbee_throw.ThrowConfig` code the single env runs, so its results
+  same :class:`~frisbee_gym.envs.frisbee_throw.ThrowTask` code the single env runs, so its results
   equal ``N`` single envs with the same seeds.
 * :class:`FrisbeeThrowSB3VecEnv` adapts it to Stable-Baselines3's ``VecEnv`` (SB3 does not take a
   Gymnasium ``VectorEnv``).
@@ -27,7 +27,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
-from frisbee_gym.envs.frisbee_throw import ThrowConfig
+from frisbee_gym.envs.frisbee_throw import ThrowTask
 
 
 def _mode(value: Any) -> AutoresetMode:
@@ -57,7 +57,7 @@ class FrisbeeThrowVectorEnv(VectorEnv):
         autoreset_mode: ``AutoresetMode.SAME_STEP`` (default), ``NEXT_STEP`` or ``DISABLED`` (or their
             string values).
         render_mode: only None (render single envs to look at flights).
-        **kwargs: the ``FrisbeeThrowEnv`` keyword arguments (:class:`ThrowConfig`).
+        **kwargs: the ``FrisbeeThrowEnv`` keyword arguments (:class:`ThrowTask`).
     """
 
     metadata = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}
@@ -79,12 +79,12 @@ class FrisbeeThrowVectorEnv(VectorEnv):
             )
         kwargs.pop("max_episode_steps", None)  # make_vec may forward it; every episode is one step anyway
         self.num_envs = int(num_envs)
-        self.config = ThrowConfig(**kwargs)
+        self.task = ThrowTask(**kwargs)
         self.render_mode = None
         self.autoreset_mode = _mode(autoreset_mode)
         self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode}
-        self.single_action_space = self.config.action_space()
-        self.single_observation_space = self.config.observation_space()
+        self.single_action_space = self.task.action_space()
+        self.single_observation_space = self.task.observation_space()
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
@@ -104,13 +104,13 @@ class FrisbeeThrowVectorEnv(VectorEnv):
     def _reset_envs(self, idx: np.ndarray) -> dict[str, np.ndarray]:
         """Draw new episodes for the sub-envs ``idx``; returns their reset-info arrays (full length)."""
         for i in idx:
-            self._targets[i], self._winds[i] = self.config.draw_episode(self._rng(int(i)))
+            self._targets[i], self._winds[i] = self.task.draw_episode(self._rng(int(i)))
         self._started[idx] = True
         self._autoreset[idx] = False
         info: dict[str, np.ndarray] = {}
-        if self.config.has_target:
+        if self.task.has_target:
             info.update(target_x=self._targets[:, 0].copy(), target_y=self._targets[:, 1].copy())
-        if self.config.has_wind:
+        if self.task.has_wind:
             info.update(
                 wind_x=self._winds[:, 0].copy(),
                 wind_y=self._winds[:, 1].copy(),
@@ -122,7 +122,7 @@ class FrisbeeThrowVectorEnv(VectorEnv):
 
     def _throw(self, actions: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Fly the throws of sub-envs ``idx``: rewards (len(idx),) and info arrays (len(idx),)."""
-        cfg = self.config
+        cfg = self.task
         release = cfg.action_to_release(actions[idx])
         if cfg.noisy:
             z = np.stack([cfg.draw_noise(self._rng(int(i))) for i in idx])
@@ -167,7 +167,7 @@ class FrisbeeThrowVectorEnv(VectorEnv):
             if seeds[i] is not None:
                 self._rngs[i], _ = seeding.np_random(seeds[i])
         info = self._reset_envs(idx)
-        obs = self.config.observe(self._targets, self._winds)
+        obs = self.task.observe(self._targets, self._winds)
         return obs, info
 
     def step(
@@ -176,7 +176,7 @@ class FrisbeeThrowVectorEnv(VectorEnv):
         n = self.num_envs
         if not self._started.all():
             raise RuntimeError("call reset() before step() (some sub-envs were never reset)")
-        a = self.config.check_actions(actions, n)
+        a = self.task.check_actions(actions, n)
         rewards = np.zeros(n)
         terminated = np.zeros(n, dtype=bool)
         truncated = np.zeros(n, dtype=bool)
@@ -185,7 +185,7 @@ class FrisbeeThrowVectorEnv(VectorEnv):
             r, throw_info = self._throw(a, all_idx)
             rewards[:] = r
             terminated[:] = True
-            final_obs = self.config.observe(self._targets, self._winds)
+            final_obs = self.task.observe(self._targets, self._winds)
             info: dict[str, Any] = {
                 "final_obs": final_obs,
                 "_final_obs": np.ones(n, dtype=bool),
@@ -218,7 +218,7 @@ class FrisbeeThrowVectorEnv(VectorEnv):
                     elif k not in info:
                         info[k] = v
             self._autoreset = terminated.copy()
-        obs = self.config.observe(self._targets, self._winds)
+        obs = self.task.observe(self._targets, self._winds)
         return obs, rewards, terminated, truncated, info
 
     def close_extras(self, **kwargs: Any) -> None:
@@ -246,8 +246,8 @@ class FrisbeeThrowSB3VecEnv(VecEnv):
         self.render_mode = None
 
     @property
-    def config(self) -> ThrowConfig:
-        return self.venv.config
+    def task(self) -> ThrowTask:
+        return self.venv.task
 
     def reset(self) -> np.ndarray:
         seeds = None if all(s is None for s in self._seeds) else list(self._seeds)

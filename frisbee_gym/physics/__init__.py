@@ -15,7 +15,7 @@ from .coefficients import (
     get_model,
 )
 from .disc import Air, Disc
-from .flight import aero_coefficients, aero_loads, param_matrix, simulate, simulate_batch
+from .flight import Flyer, ReleaseOutcome, aero_coefficients, aero_loads, param_matrix, simulate, simulate_batch
 from .frames import (
     Release,
     normal_up,
@@ -29,8 +29,7 @@ from .result import BatchResult, FlightResult
 
 __all__ = [
     "EXTRA_BASIS", "EXTRA_NAMES", "MODEL_NAMES", "N_PARAMS", "PARAM_INDEX", "PARAM_NAMES", "AeroModel",
-    "get_model", "Air", "Disc", "aero_coefficients", "aero_loads", "param_matrix", "simulate", "simulate_batch",
-    "Release",
-    "normal_up", "pose_to_state", "public_to_thesis", "release_state", "release_states",
-    "thesis_to_public", "BatchResult", "FlightResult",
+    "get_model", "Air", "Disc", "Flyer", "ReleaseOutcome", "aero_coefficients", "aero_loads", "param_matrix",
+    "simulate", "simulate_batch", "Release", "normal_up", "pose_to_state", "public_to_thesis", "release_state",
+    "release_states", "thesis_to_public", "BatchResult", "FlightResult",
 ]

@@ -7,16 +7,18 @@ output, not taken as the last step. A single flight is the batch with N = 1.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numpy as np
 
 from . import kernels
 from .coefficients import EXTRA_START, N_PARAMS, PARAM_INDEX, AeroModel, get_model, tables_for
 from .disc import Air, Disc
-from .frames import Release, public_to_thesis, release_state, thesis_to_public
+from .frames import Release, normalize_quaternions, public_to_thesis, release_state, thesis_to_public
 from .result import BatchResult, FlightResult
 
 #: Default tolerances: the landing point agrees with a 1e-12-tolerance reference to well under 1 mm
@@ -27,6 +29,7 @@ ATOL = 1e-8
 #: accuracy alone (see :mod:`.kernels`), capped so that apex and landing stay well resolved.
 H_MAX_METHOD = {"dp5": 0.05, "ark3": 0.5}
 MAX_STEPS = 200_000
+_WIND = PARAM_INDEX["wind_x"]
 #: Above this many flights the batch runs on all cores (numba prange).
 PARALLEL_MIN = 8
 
@@ -106,7 +109,7 @@ def _check_params(P: np.ndarray, n: int) -> np.ndarray:
 
 def _kind(model: AeroModel, P: np.ndarray) -> int:
     """The kernels' kind code: the model's, plus KIND_EXTRA if any row has extra-force terms."""
-    extra = np.any(P[:, EXTRA_START:] != 0.0)
+    extra = P[:, EXTRA_START:].any()
     return int(model.kind_code) | (kernels.KIND_EXTRA if extra else 0)
 
 
@@ -118,10 +121,8 @@ def _check_initial(Y0: np.ndarray, ground: bool) -> np.ndarray:
     if not finite.all():
         i = int(np.argwhere(~finite.all(axis=1))[0, 0])
         raise ValueError(f"initial state {i} contains NaN or inf")
-    qn = np.sqrt(np.einsum("ij,ij->i", Y0[:, 6:10], Y0[:, 6:10]))
-    if (qn < 1e-9).any():
+    if normalize_quaternions(Y0) < 1e-9:
         raise ValueError("initial quaternion has zero norm")
-    Y0[:, 6:10] /= qn[:, None]
     if ground and (Y0[:, 2] < 0).any():
         i = int(np.argmax(Y0[:, 2] < 0))
         raise ValueError(f"initial state {i} starts below the ground (z = {Y0[i, 2]:.3g} m); use ground=False")
@@ -159,7 +160,12 @@ def _check_t_eval(t_eval: np.ndarray | Sequence[float] | None, n: int) -> tuple[
         te = te[None, :]
     if te.ndim != 2 or te.shape[0] not in (1, n):
         raise ValueError(f"t_eval must have shape (M,) or ({n}, M), got {np.shape(t_eval)}")
-    if np.any(np.isinf(te)) or np.any(te[np.isfinite(te)] < 0):
+    if np.isfinite(te).all():
+        if te.size and te.min() < 0:
+            raise ValueError("t_eval must hold finite times >= 0 (NaN marks a missing sample)")
+        if (te[:, 1:] >= te[:, :-1]).all():  # already ascending (simulate's grids): no permutation
+            return np.ascontiguousarray(te), None
+    elif np.isinf(te).any() or (te[np.isfinite(te)] < 0).any():
         raise ValueError("t_eval must hold finite times >= 0 (NaN marks a missing sample)")
     order = np.argsort(te, axis=1, kind="stable")  # NaN sort last
     te_sorted = np.ascontiguousarray(np.take_along_axis(te, order, axis=1))
@@ -316,23 +322,24 @@ def simulate(
                          formulation=formulation, method=method, parallel=False)
     landed = bool(res.landed[0])
     t_final = float(res.flight_time_s[0])
-    keep = grid < t_final - 1e-12 if (landed or t_eval is None) else np.ones(grid.shape, bool)
-    t = grid[keep]
-    states = res.states[0][keep]
-    if landed or t_eval is None:
-        t = np.append(t, t_final)
-        states = np.vstack([states, res.final_state[0][None, :]])
-    thesis = public_to_thesis(states, gamma_unwrap=True)
+    if landed or t_eval is None:  # the samples before the end (grid ascending), then the end itself
+        k = int(np.searchsorted(grid, t_final - 1e-12, side="left"))
+        t = np.empty(k + 1)
+        t[:k] = grid[:k]
+        t[k] = t_final
+        states = np.empty((k + 1, 13))
+        states[:k] = res.states[0, :k]
+        states[k] = res.final_state[0]
+    else:
+        t, states = grid, res.states[0]
     P = param_matrix(model, disc, air) if params is None else np.atleast_2d(params)
-    ld = aero_loads(states, params=P, model=model)
     return FlightResult(
-        t=t, state=states, euler=np.stack([thesis[:, 6], thesis[:, 7], thesis[:, 11]], -1),
-        alpha=ld["alpha"], landed=landed, t_land=t_final if landed else float("nan"),
+        t=t, state=states, landed=landed, t_land=t_final if landed else float("nan"),
         peak_height_m=float(max(res.peak_height_m[0], states[:, 2].max())),
         n_rhs=int(res.n_rhs[0]), n_steps=int(res.n_steps[0]), model=model.name, formulation=formulation,
-        loads=ld if loads else None,
+        loads=aero_loads(states, params=P, model=model) if loads else None,
         message="landed" if landed else ("integration failed" if res.failed[0] else "reached t_end"),
-        thesis_state=thesis,
+        aero=(P, _kind(model, P), *tables_for(model).as_tuple()),
     )
 
 
@@ -401,3 +408,80 @@ def aero_coefficients(alpha: np.ndarray | Sequence[float] | float, *, model: Aer
         "CM": (sign * out[:, 2]).reshape(shape), "CRoll": (sign * out[:, 3]).reshape(shape),
         "blend": out[:, 4].reshape(shape),
     }
+
+
+class ReleaseOutcome(NamedTuple):
+    """Where one release lands (:meth:`Flyer.fly_release`); public frame, SI units."""
+
+    landed: bool
+    flight_time_s: float
+    peak_height_m: float
+    landing_x: float
+    landing_y: float
+    landing_speed_m_s: float
+    n_rhs: int
+    failed: bool
+
+
+@dataclass(frozen=True)
+class Flyer:
+    """The flight core prepared for many single flights of one model, disc and air.
+
+    ``Flyer(model=..., method="ark3", rtol=3e-3, atol=3e-4).fly_release(speed=14, spin=50, pitch=11,
+    roll=0, aoa=5)`` flies one release with one compiled call: the parameter row, tables and settings are
+    validated once, here, and the release state is built inside the kernel. It is what the envs call per
+    step; :func:`simulate` and :func:`simulate_batch` are the general entry points (trajectories,
+    batches, any initial state), and give the same landing for the same settings.
+
+    Attributes:
+        model, disc, air: as for :func:`simulate_batch` (``air.wind`` is the default wind).
+        method, rtol, atol, h_max, t_end, ground: integrator settings, as for :func:`simulate_batch`.
+    """
+
+    model: AeroModel | str = "potts-crowther"
+    disc: Disc | None = None
+    air: Air | None = None
+    method: Method = "ark3"
+    rtol: float = 3e-3
+    atol: float = 3e-4
+    h_max: float | None = None
+    t_end: float = 30.0
+    ground: bool = True
+    _call: tuple = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        model = _as_model(self.model)
+        if self.method not in H_MAX_METHOD:
+            raise ValueError(f"method must be one of {sorted(H_MAX_METHOD)}, got {self.method!r}")
+        h_max = H_MAX_METHOD[self.method] if self.h_max is None else self.h_max
+        for name, v in (("rtol", self.rtol), ("atol", self.atol), ("h_max", h_max), ("t_end", self.t_end)):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be a positive number, got {v!r}")
+        P = _param_row(model, self.disc or _default_disc(), self.air or _default_air())
+        meth = kernels.METHOD_ARK3 if self.method == "ark3" else kernels.METHOD_DP5
+        tail = (meth, float(self.t_end), bool(self.ground), float(self.rtol), float(self.atol), float(h_max),
+                MAX_STEPS)
+        object.__setattr__(self, "_call", (P, _kind(model, P[None, :]), *tables_for(model).as_tuple(), *tail))
+
+    def fly_release(self, speed: float, spin: float, pitch: float, roll: float, aoa: float, height: float = 1.0,
+                    wind: Sequence[float] | None = None) -> ReleaseOutcome:
+        """Fly one release (m/s, rad/s, deg, deg, deg, m; thrown along +x, see :class:`Release`) in a
+        uniform ``wind`` (3,) m/s (default: ``air.wind``).
+
+        Raises:
+            ValueError: a non-finite value, a negative speed or height, or a wind that is not 3 numbers.
+        """
+        args = (float(speed), float(spin), float(pitch), float(roll), float(aoa), float(height))
+        if not all(map(math.isfinite, args)) or args[0] < 0 or args[5] < 0:
+            raise ValueError(f"release (speed, spin, pitch, roll, aoa, height) must be finite with speed and "
+                             f"height >= 0, got {args}")
+        P = self._call[0]
+        if wind is None:
+            w = (P[_WIND], P[_WIND + 1], P[_WIND + 2])
+        else:
+            w = tuple(float(x) for x in wind)
+            if len(w) != 3 or not all(map(math.isfinite, w)):
+                raise ValueError(f"wind must be 3 finite numbers (m/s), got {wind!r}")
+        r = kernels.fly_release(*args, *w, *self._call)
+        speed_land = math.sqrt(r[6] * r[6] + r[7] * r[7] + r[8] * r[8])
+        return ReleaseOutcome(bool(r[0]), r[1], r[2], r[3], r[4], speed_land, int(r[9]), bool(r[10]))

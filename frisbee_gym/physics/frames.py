@@ -25,6 +25,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 _P = np.array([1.0, -1.0, -1.0])
 
@@ -225,44 +226,92 @@ def release_states(speed, spin, pitch, roll, aoa, height=1.0, direction=0.0) -> 
         raise ValueError("release speed must be >= 0 m/s")
     if np.any(h < 0):
         raise ValueError("release height must be >= 0 m")
-    # The thesis's first x0 set (App. A) mapped to the public frame in closed form: the same as
-    # thesis_to_public of [0 0 -h, v cos g, 0, -v sin g, phi, theta, 0, 0, spin, 0] (tests check it),
-    # R_pub = rot_x(phi) rot_y(-theta), q = (cos phi/2, sin phi/2, 0, 0) (x) (cos theta/2, 0, -sin theta/2, 0).
-    th = np.radians(pit)
-    ph = np.radians(rol)
-    gam_flight = th - np.radians(aoa_)  # flight-path angle above the horizontal
-    y = np.zeros(v.shape + (13,))
-    y[..., 2] = h
-    y[..., 3] = v * np.cos(gam_flight)
-    y[..., 5] = v * np.sin(gam_flight)
-    cp, sp = np.cos(0.5 * ph), np.sin(0.5 * ph)
-    ct, st = np.cos(0.5 * th), np.sin(0.5 * th)
-    y[..., 6] = cp * ct
-    y[..., 7] = sp * ct
-    y[..., 8] = -cp * st
-    y[..., 9] = -sp * st
-    # spin about the thesis's c3 (down), omega = spin * R_C[:, 2], then P = diag(1, -1, -1)
-    y[..., 10] = w * np.sin(th)
-    y[..., 11] = w * np.sin(ph) * np.cos(th)
-    y[..., 12] = -w * np.cos(ph) * np.cos(th)
-    psi = np.radians(dirn)
-    if np.any(psi != 0):
-        c, s_ = np.cos(psi), np.sin(psi)
-        for k in (0, 3, 10):  # rotate positions, velocities and angular velocities about z
-            a, b = y[..., k].copy(), y[..., k + 1].copy()
-            y[..., k] = c * a - s_ * b
-            y[..., k + 1] = s_ * a + c * b
-        qw, qx, qy, qz = (y[..., k].copy() for k in range(6, 10))
-        cz, sz = np.cos(0.5 * psi), np.sin(0.5 * psi)  # (cz, 0, 0, sz) (x) q
-        y[..., 6] = cz * qw - sz * qz
-        y[..., 7] = cz * qx - sz * qy
-        y[..., 8] = cz * qy + sz * qx
-        y[..., 9] = cz * qz + sz * qw
-        y[..., 6:10] *= np.where(y[..., 6:7] < 0, -1.0, 1.0)
+    y = np.empty(v.shape + (13,))
+    flat = [np.ascontiguousarray(a).ravel() for a in arrs]  # broadcast views are read-only
+    _release_states_into(*flat, y.reshape(-1, 13))
     return y
+
+
+@njit(cache=True, inline="always")
+def normalize_quaternion(y):
+    """Scale ``y[6:10]`` (a 13-state's quaternion) to unit norm in place; returns the norm it had. The
+    sum is taken as (w^2 + y^2) + (x^2 + z^2), the order numpy's einsum used here before this was
+    compiled, so that states normalized by either agree to the bit."""
+    qn = math.sqrt((y[6] * y[6] + y[8] * y[8]) + (y[7] * y[7] + y[9] * y[9]))
+    if qn > 0.0:
+        for k in range(6, 10):
+            y[k] /= qn
+    return qn
+
+
+@njit(cache=True)
+def normalize_quaternions(Y):
+    """:func:`normalize_quaternion` on every row of (N, 13) ``Y``; returns the smallest norm found."""
+    smallest = math.inf
+    for i in range(Y.shape[0]):
+        smallest = min(smallest, normalize_quaternion(Y[i]))
+    return smallest
+
+
+@njit(cache=True)
+def _release_states_into(v, w, pit, rol, aoa, h, dirn, out):
+    for i in range(v.shape[0]):
+        release_state_into(v[i], w[i], pit[i], rol[i], aoa[i], h[i], dirn[i], out[i])
+
+
+@njit(cache=True, inline="always")
+def release_state_into(speed, spin, pitch, roll, aoa, height, direction, y):
+    """The public initial state (13,) of one release, written into ``y`` (compiled; angles in degrees).
+
+    The thesis's first x0 set (App. A) mapped to the public frame in closed form: the same as
+    thesis_to_public of ``[0 0 -h, v cos g, 0, -v sin g, phi, theta, 0, 0, spin, 0]`` (tests check it),
+    ``R_pub = rot_x(phi) rot_y(-theta)``, ``q = (cos phi/2, sin phi/2, 0, 0) (x) (cos theta/2, 0, -sin theta/2, 0)``,
+    then turned by ``direction`` about z.
+    """
+    th = math.radians(pitch)
+    ph = math.radians(roll)
+    gam_flight = th - math.radians(aoa)  # flight-path angle above the horizontal
+    cp, sp = math.cos(0.5 * ph), math.sin(0.5 * ph)
+    ct, st = math.cos(0.5 * th), math.sin(0.5 * th)
+    px, py = 0.0, 0.0
+    vx = speed * math.cos(gam_flight)
+    vy = 0.0
+    # spin about the thesis's c3 (down), omega = spin * R_C[:, 2], then P = diag(1, -1, -1)
+    wx = spin * math.sin(th)
+    wy = spin * math.sin(ph) * math.cos(th)
+    qw, qx, qy, qz = cp * ct, sp * ct, -cp * st, -sp * st
+    if direction != 0.0:  # rotate positions, velocities, angular velocities and attitude about z
+        psi = math.radians(direction)
+        c, s_ = math.cos(psi), math.sin(psi)
+        vx, vy = c * vx, s_ * vx
+        wx, wy = c * wx - s_ * wy, s_ * wx + c * wy
+        cz, sz = math.cos(0.5 * psi), math.sin(0.5 * psi)  # (cz, 0, 0, sz) (x) q
+        qw, qx, qy, qz = cz * qw - sz * qz, cz * qx - sz * qy, cz * qy + sz * qx, cz * qz + sz * qw
+        if qw < 0.0:
+            qw, qx, qy, qz = -qw, -qx, -qy, -qz
+    y[0] = px
+    y[1] = py
+    y[2] = height
+    y[3] = vx
+    y[4] = vy
+    y[5] = speed * math.sin(gam_flight)
+    y[6] = qw
+    y[7] = qx
+    y[8] = qy
+    y[9] = qz
+    y[10] = wx
+    y[11] = wy
+    y[12] = -spin * math.cos(ph) * math.cos(th)
 
 
 def release_state(release: Release) -> np.ndarray:
     """Public initial state (13,) of one release."""
-    r = release
-    return release_states(r.speed, r.spin, r.pitch, r.roll, r.aoa, r.height, r.direction)[0]
+    r = release  # validated on construction
+    y = np.empty(13)
+    _release_state(r.speed, r.spin, r.pitch, r.roll, r.aoa, r.height, r.direction, y)
+    return y
+
+
+@njit(cache=True)
+def _release_state(speed, spin, pitch, roll, aoa, height, direction, y):
+    release_state_into(speed, spin, pitch, roll, aoa, height, direction, y)

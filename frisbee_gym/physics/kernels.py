@@ -45,6 +45,7 @@ from .coefficients import (
     POST_STALL_BLEND_LO,
     XCP_PLATE,
 )
+from .frames import normalize_quaternion, release_state_into
 
 FORM_QUAT = 0
 FORM_EULER = 1
@@ -1012,3 +1013,29 @@ def coefficient_curves(alpha, S, wspin, p, kind, t1x, t1c, n1, t2x, t2y, t2c, ou
         r = coefficients(alpha[i], S, wspin, p, kind, t1x, t1c, n1, t2x, t2y, t2c)
         for k in range(5):
             out[i, k] = r[k]
+
+
+@njit(cache=True)
+def fly_release(speed, spin, pitch, roll, aoa, height, wind_x, wind_y, wind_z, p, kind, t1x, t1c, n1, t2x,
+                t2y, t2c, method, t_end, ground, rtol, atol, h_max, max_steps):
+    """One release (:func:`~frisbee_gym.physics.frames.release_state_into`, angles in degrees) flown in a
+    uniform wind: the single-flight fast path (no arrays cross the call). Returns
+    ``(landed, t_final, peak_height, x, y, z, vx, vy, vz, n_rhs, failed)`` of the final state."""
+    y0 = np.empty((1, 13))
+    release_state_into(speed, spin, pitch, roll, aoa, height, 0.0, y0[0])
+    normalize_quaternion(y0[0])  # as simulate_batch does to every initial state
+    pw = p.copy().reshape(1, p.shape[0])
+    pw[0, _WX] = wind_x
+    pw[0, _WY] = wind_y
+    pw[0, _WZ] = wind_z
+    te = np.empty((1, 0))
+    out_states = np.empty((1, 0, 13))
+    fins = np.empty((1, 13))
+    summs = np.empty((1, 6))
+    # the batch kernel itself, so that a single flight is bit-identical to the same flight in a batch
+    fly_batch_serial(y0, pw, kind, t1x, t1c, n1, t2x, t2y, t2c, FORM_QUAT, method, t_end, ground, rtol, atol, h_max,
+                     max_steps, te, out_states, fins, summs)
+    fin = fins[0]
+    summ = summs[0]
+    return (summ[0] > 0.5, summ[1], summ[2], fin[0], fin[1], fin[2], fin[3], fin[4], fin[5], summ[3],
+            summ[5] > 0.5)

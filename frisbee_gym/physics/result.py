@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
+
+from . import kernels
+from .frames import public_to_thesis
 
 
 @dataclass(frozen=True)
@@ -24,8 +28,6 @@ class FlightResult:
 
     t: np.ndarray
     state: np.ndarray
-    euler: np.ndarray
-    alpha: np.ndarray
     landed: bool
     t_land: float
     peak_height_m: float
@@ -35,7 +37,32 @@ class FlightResult:
     formulation: str
     loads: dict[str, np.ndarray] | None = None
     message: str = ""
-    thesis_state: np.ndarray = field(repr=False, default=None)  # type: ignore[assignment]
+    #: what :attr:`alpha` needs: the kernels' (parameter rows, kind code, tables) of this flight
+    aero: tuple[Any, ...] | None = field(repr=False, default=None)
+
+    # Derived arrays, computed on first use (most callers want the landing, not every angle).
+    @cached_property
+    def thesis_state(self) -> np.ndarray:
+        """(n, 12) the thesis's state ``[x y z vx vy vz phi theta phid thetad gammad gamma]`` (thesis frame,
+        gamma unwrapped)."""
+        return public_to_thesis(self.state, gamma_unwrap=True)
+
+    @cached_property
+    def euler(self) -> np.ndarray:
+        """(n, 3) the thesis's (phi, theta, gamma), rad, gamma unwrapped."""
+        th = self.thesis_state
+        return np.stack([th[:, 6], th[:, 7], th[:, 11]], -1)
+
+    @cached_property
+    def alpha(self) -> np.ndarray:
+        """(n,) angle of attack, rad."""
+        if self.loads is not None:
+            return self.loads["alpha"]
+        if self.aero is None:
+            raise ValueError("this FlightResult carries no model to compute alpha with")
+        out = np.empty((self.state.shape[0], 14))
+        kernels.loads_quat(np.ascontiguousarray(self.state), *self.aero, out)
+        return out[:, 0]
 
     @property
     def position(self) -> np.ndarray:
