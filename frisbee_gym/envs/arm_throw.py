@@ -368,7 +368,7 @@ class ArmThrowEnv(gym.Env):
     def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":
             return None
-        from frisbee_gym.arm.draw import arm_rgb
+        from frisbee_gym.viz.arm import arm_rgb
 
         hand = hand_state(self._y[:6], self._y[6:12], self._torso(self._t))
         return arm_rgb(hand, self._torso(self._t), t=self._t)

@@ -496,7 +496,7 @@ class FrisbeeThrowEnv(gym.Env[np.ndarray, np.ndarray]):
                 'e.g. gym.make("FrisbeeThrow-v0", render_mode="rgb_array")'
             )
             return None
-        from frisbee_gym.envs.render import flight_rgb, show_rgb
+        from frisbee_gym.viz import flight_rgb, show_rgb
 
         tracks = [] if self._last is None else [self._trajectory()]
         target = self._target if self.config.has_target else None

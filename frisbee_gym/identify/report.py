@@ -145,9 +145,6 @@ def format_table(rep: dict) -> str:
 
 def plot_residuals(idn: Identification, path: str | Path) -> None:
     """Residuals before and after, per aerodynamic axis, flights side by side in time."""
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, axs = plt.subplots(3, 1, figsize=(10, 7.5), sharex=True)

@@ -8,6 +8,7 @@ import numpy as np
 
 from frisbee_gym.arm.model import HandState
 from frisbee_gym.arm.params import DISC_DIAMETER, grip_axes
+from frisbee_gym.viz.figure import figure_to_rgb, new_figure
 
 
 def _rz(a):
@@ -27,8 +28,6 @@ def _rx(a):
 
 def arm_rgb(hand: HandState, tor: np.ndarray, t: float = 0.0, width_px: int = 640, height_px: int = 320):
     """(H, W, 3) uint8: top view (x downrange, y left) and side view (x, z up) of the thrower at time t."""
-    from frisbee_gym.envs.render import figure_to_rgb, new_figure
-
     R_t = _rz(tor[0]) @ _ry(tor[1]) @ _rx(tor[2])
     ij = hand.points[0]
     torso = np.array([ij - 0.17 * R_t[:, 0], ij, ij - 0.5 * R_t[:, 2]])  # left shoulder, IJ, spine
