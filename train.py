@@ -127,7 +127,7 @@ def make_agent(name: str, args: argparse.Namespace, kwargs: dict[str, Any], prog
     if args.env == ARM:
         env = gym.make(ARM, **kwargs)
         if name == "handcrafted":
-            from agents.arm import ArmHandcrafted  # lazily: the arm is another engineer's file
+            from agents.arm import ArmHandcrafted
 
             return ArmHandcrafted(env), time.perf_counter() - t0
         from agents.baselines import RandomAgent
@@ -151,8 +151,25 @@ def make_agent(name: str, args: argparse.Namespace, kwargs: dict[str, Any], prog
     return oracle, 0.0
 
 
+RL_EXTRA_HINT = (
+    "train.py needs Stable-Baselines3 and torch, the 'rl' extra of frisbee-gym (not part of a plain "
+    "install): pip install torch==2.13.0 (the CPU wheel first), then pip install -e \".[rl]\" "
+    "(or \".[dev]\", which includes it)"
+)
+
+
+def require_rl_extra() -> None:
+    """Exit with the install command when the ``rl`` extra (Stable-Baselines3, torch) is missing."""
+    import importlib.util
+
+    missing = [m for m in ("stable_baselines3", "torch") if importlib.util.find_spec(m) is None]
+    if missing:
+        raise SystemExit(f"{RL_EXTRA_HINT}; missing: {', '.join(missing)}")
+
+
 def run(argv: list[str] | None = None) -> dict[str, Any]:
     args = parse_args(argv)
+    require_rl_extra()
     t_start = time.perf_counter()
     kwargs = env_kwargs(args)
     progress = not args.no_progress and not args.json
@@ -166,7 +183,7 @@ def run(argv: list[str] | None = None) -> dict[str, Any]:
     for name in names:
         try:
             agent, seconds = make_agent(name, args, kwargs, progress)
-        except ImportError as err:  # e.g. the arm agents are not there yet
+        except ImportError as err:  # an optional package the agent needs
             raise SystemExit(f"cannot build {name} for {args.env}: {err}") from err
         ev = evaluate(agent, args.env, n_episodes=args.eval_episodes, seed=args.eval_seed, env_kwargs=kwargs)
         rows[name] = dict(ev.as_dict(), prepare_seconds=seconds)
@@ -176,7 +193,7 @@ def run(argv: list[str] | None = None) -> dict[str, Any]:
         algo=main,
         env_kwargs=kwargs,
         seed=args.seed,
-        timesteps=effective_timesteps(main, args.timesteps),
+        timesteps=effective_timesteps(main, args.env, args.timesteps),
         eval_seed=args.eval_seed,
         mean_reward=rows[main]["mean_reward"],
         std_reward=rows[main]["std_reward"],
@@ -192,13 +209,13 @@ def run(argv: list[str] | None = None) -> dict[str, Any]:
     return out
 
 
-def effective_timesteps(algo: str, timesteps: int | None) -> int | None:
+def effective_timesteps(algo: str, env_id: str, timesteps: int | None) -> int | None:
     """The training budget actually used (the tuned default when --timesteps is not given)."""
     if algo not in ("ppo", "sac"):
         return None
-    from agents.sb3 import DEFAULT_TIMESTEPS
+    from agents.sb3 import default_timesteps
 
-    return int(timesteps) if timesteps is not None else DEFAULT_TIMESTEPS[algo]
+    return int(timesteps) if timesteps is not None else default_timesteps(algo, env_id)
 
 
 def format_table(out: dict[str, Any]) -> str:

@@ -18,35 +18,6 @@ import numpy as np
 
 from frisbee_gym.arm.model import inverse_dynamics
 
-# SB3 settings for ``train.py --env ArmThrow-v0`` (looked up by agents.sb3.hyperparameters). Episodes are
-# ~75 control steps with the reward at the end, so gamma is close to 1; torques start small.
-PPO_HYPERPARAMETERS = dict(
-    n_steps=512,
-    batch_size=1024,
-    n_epochs=10,
-    learning_rate=3e-4,
-    gamma=0.995,
-    gae_lambda=0.95,
-    clip_range=0.2,
-    ent_coef=0.0,
-    policy_kwargs=dict(net_arch=dict(pi=[128, 128], vf=[128, 128]), log_std_init=-1.0),
-)
-SAC_HYPERPARAMETERS = dict(
-    learning_rate=3e-4,
-    buffer_size=300_000,
-    learning_starts=2_000,
-    batch_size=256,
-    gamma=0.995,
-    tau=0.01,
-    train_freq=1,
-    gradient_steps=1,
-    # SB3's default entropy weight starts at 1.0: over a 104-step episode the entropy bonus then pays
-    # more than the 10-point failure penalty, so the first SAC runs learned never to release. Start at
-    # 0.01 (still tuned automatically towards the target entropy).
-    ent_coef="auto_0.01",
-    policy_kwargs=dict(net_arch=[128, 128]),
-)
-
 
 class ArmHandcrafted:
     """Computed-torque tracking of the measured throw, released at ``release_time`` (default 0 s).
@@ -135,7 +106,7 @@ def report(seed: int = 0) -> dict[str, Any]:
 
 def plot(rep: dict[str, Any], path: str) -> None:
     """Torques and joint power of the hand-crafted throw over the acceleration phase (cf. Figs. 4-4, 4-5)."""
-    from frisbee_gym.envs.render import new_figure
+    from frisbee_gym.viz.figure import new_figure
 
     fig = new_figure(900, 380, dpi=90)
     names = ("horiz. adduction", "adduction", "ext. rotation", "elbow flexion", "pronation", "wrist flexion")

@@ -1,7 +1,8 @@
 """Stable-Baselines3 helpers: training environments, tuned hyperparameters, training and evaluation.
 
 ``FrisbeeThrow-v0`` trains on the native batched env through :class:`FrisbeeThrowSB3VecEnv` (one
-``simulate_batch`` call per vector step) and is evaluated on the native vector env: ``n`` evaluation
+``simulate_batch`` call per vector step; the adapter lives here, not in ``frisbee_gym.envs``, so that
+the envs never import SB3 or torch) and is evaluated on the native vector env: ``n`` evaluation
 episodes are one batched step of ``n`` sub-envs seeded ``seed, seed + 1, ...``, which equals ``n`` single
 envs reset with those seeds. Other envs (``ArmThrow-v0``) use SB3's ``make_vec_env`` and are evaluated
 episode by episode on single envs seeded the same way.
@@ -15,57 +16,119 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
+
+from frisbee_gym.envs.frisbee_throw import ThrowConfig
+from frisbee_gym.envs.vector import FrisbeeThrowVectorEnv
+from frisbee_gym.hyperparams import ZOO_ONLY_KEYS, zoo_hyperparams
 
 FRISBEE_ID = "FrisbeeThrow-v0"
+FALLBACK_N_ENVS = 8  # for an env with no tuned entry in frisbee_gym.hyperparams
 
-# Bandit-like one-step env: every transition is terminal, so gamma and GAE do not matter; what matters is
-# many throws per update, several epochs over them, and a policy std that shrinks as the mean converges.
-PPO_FRISBEE = dict(
-    n_steps=8,
-    batch_size=256,
-    n_epochs=10,
-    learning_rate=1e-3,
-    gamma=0.0,
-    gae_lambda=1.0,
-    clip_range=0.2,
-    ent_coef=0.0,
-    vf_coef=0.5,
-    max_grad_norm=0.5,
-    policy_kwargs=dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), log_std_init=-0.5),
-)
-SAC_FRISBEE = dict(
-    learning_rate=1e-3,
-    buffer_size=200_000,
-    learning_starts=1_000,
-    batch_size=256,
-    gamma=0.0,
-    tau=0.02,
-    train_freq=1,
-    gradient_steps=2,
-    policy_kwargs=dict(net_arch=[64, 64]),
-)
-N_ENVS = {"ppo": 64, "sac": 16}
-# Training and evaluation both fly FrisbeeThrow as configured: its defaults (IMEX ``ark3`` at rtol 3e-3)
-# are already the fast setting, so there is no separate training tolerance.
-DEFAULT_TIMESTEPS = {"ppo": 40_000, "sac": 40_000}
+
+def _tuned(algo: str, env_id: str) -> dict[str, Any]:
+    """rl-zoo3's tuned entry for ``algo`` on ``env_id`` from :mod:`frisbee_gym.hyperparams`, or {}."""
+    try:
+        return zoo_hyperparams(algo, env_id)
+    except ValueError:
+        return {}
 
 
 def hyperparameters(algo: str, env_id: str) -> dict[str, Any]:
-    """The tuned SB3 keyword arguments for ``algo`` on ``env_id`` (SB3 defaults for unknown envs)."""
-    algo = algo.lower()
-    if env_id.split(":")[-1] == FRISBEE_ID:
-        return dict(PPO_FRISBEE if algo == "ppo" else SAC_FRISBEE)
-    if env_id.split(":")[-1] == "ArmThrow-v0":
-        try:
-            from agents import arm  # lazily: the arm may not exist yet
+    """The tuned SB3 keyword arguments for ``algo`` on ``env_id`` (SB3 defaults for unknown envs).
 
-            hp = getattr(arm, f"{algo.upper()}_HYPERPARAMETERS", None)
-            if hp is not None:
-                return dict(hp)
-        except ImportError:
-            pass
-    return {}
+    They are :mod:`frisbee_gym.hyperparams`' rl-zoo3 entries less the zoo-only keys (``n_envs``,
+    ``n_timesteps``, ``policy``), so ``train.py`` and rl-zoo3 train with the same settings.
+    """
+    return {k: v for k, v in _tuned(algo, env_id).items() if k not in ZOO_ONLY_KEYS}
+
+
+def default_n_envs(algo: str, env_id: str) -> int:
+    """The tuned number of training envs (``n_envs`` of the rl-zoo3 entry)."""
+    return int(_tuned(algo, env_id).get("n_envs", FALLBACK_N_ENVS))
+
+
+def default_timesteps(algo: str, env_id: str) -> int | None:
+    """The tuned training budget (``n_timesteps`` of the rl-zoo3 entry); None for unknown envs."""
+    n = _tuned(algo, env_id).get("n_timesteps")
+    return None if n is None else int(n)
+
+
+class FrisbeeThrowSB3VecEnv(VecEnv):
+    """Stable-Baselines3 ``VecEnv`` over one :class:`FrisbeeThrowVectorEnv` (``SAME_STEP`` autoreset).
+
+    SB3's contract: ``step_wait`` returns the next episode's observation, ``dones``, and per-env info
+    dicts with ``terminal_observation`` (the finished episode's observation), ``TimeLimit.truncated``
+    (always False) and ``episode`` (``r``, ``l``, ``t``, as SB3's ``Monitor`` writes them, so that the
+    rollout logs show the episode reward), plus the env's own step info.
+
+    Args:
+        num_envs: number of sub-envs.
+        **kwargs: the ``FrisbeeThrowEnv`` keyword arguments.
+    """
+
+    def __init__(self, num_envs: int = 1, **kwargs: Any) -> None:
+        self.venv = FrisbeeThrowVectorEnv(num_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
+        super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
+        self._actions: np.ndarray | None = None
+        self._t0 = time.perf_counter()
+        self.render_mode = None
+
+    @property
+    def config(self) -> ThrowConfig:
+        return self.venv.config
+
+    def reset(self) -> np.ndarray:
+        seeds = None if all(s is None for s in self._seeds) else list(self._seeds)
+        obs, _ = self.venv.reset(seed=seeds)
+        self._reset_seeds()
+        self._reset_options()
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions)
+
+    def step_wait(self) -> VecEnvStepReturn:
+        if self._actions is None:
+            raise RuntimeError("step_wait() called without step_async()")
+        obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
+        self._actions = None
+        final = info["final_info"]
+        keys = [k for k in final if not k.startswith("_")]
+        cols = {k: final[k].tolist() for k in keys}
+        t = round(time.perf_counter() - self._t0, 6)
+        terminal = info["final_obs"]
+        rew = rewards.tolist()
+        infos = []
+        for i in range(self.num_envs):
+            d: dict[str, Any] = {k: cols[k][i] for k in keys}
+            d["terminal_observation"] = terminal[i]
+            d["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+            d["episode"] = {"r": rew[i], "l": 1, "t": t}
+            infos.append(d)
+        dones = terminated | truncated
+        return obs, rewards.astype(np.float32), dones, infos
+
+    def close(self) -> None:
+        self.venv.close()
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        value = getattr(self.venv, attr_name)
+        return [value for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        setattr(self.venv, attr_name, value)
+
+    def env_method(
+        self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any
+    ) -> list[Any]:
+        method = getattr(self.venv, method_name)
+        return [method(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
 
 
 class TqdmCallback(BaseCallback):
@@ -105,8 +168,6 @@ def make_train_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, An
 
     env_kwargs = dict(env_kwargs or {})
     if is_frisbee(env_id):
-        from frisbee_gym.envs.vector import FrisbeeThrowSB3VecEnv
-
         venv = FrisbeeThrowSB3VecEnv(n_envs, **env_kwargs)
         venv.seed(seed)
         return venv
@@ -134,13 +195,17 @@ def train(
     algo = algo.lower()
     if algo not in ("ppo", "sac"):
         raise ValueError(f"algo must be 'ppo' or 'sac', got {algo!r}")
-    timesteps = int(timesteps if timesteps is not None else DEFAULT_TIMESTEPS[algo])
+    if timesteps is None:
+        timesteps = default_timesteps(algo, env_id)
+        if timesteps is None:
+            raise ValueError(f"no tuned training budget for {env_id!r}: pass timesteps")
+    timesteps = int(timesteps)
     if timesteps <= 0:
         raise ValueError(f"timesteps must be positive, got {timesteps}")
     torch.set_num_threads(1)  # small MLPs: threads cost more than they give on 2 cores
     hp = hyperparameters(algo, env_id)
     hp.update(hyperparams or {})
-    n = int(n_envs if n_envs is not None else N_ENVS[algo])
+    n = int(n_envs if n_envs is not None else default_n_envs(algo, env_id))
     env_kwargs = dict(env_kwargs or {})
     venv = make_train_env(env_id, n, seed, env_kwargs)
     cls = PPO if algo == "ppo" else SAC
@@ -200,8 +265,6 @@ def evaluate(
     t0 = time.perf_counter()
     env_kwargs = dict(env_kwargs or {})
     if is_frisbee(env_id):
-        from frisbee_gym.envs.vector import FrisbeeThrowVectorEnv
-
         venv = FrisbeeThrowVectorEnv(n_episodes, **env_kwargs)
         obs, _ = venv.reset(seed=seed)
         action, _ = agent.predict(obs, deterministic=deterministic)

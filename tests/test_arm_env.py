@@ -42,7 +42,7 @@ def test_gymnasium_env_checker_with_warnings_as_errors():
 
 
 def test_sb3_env_checker_with_warnings_as_errors():
-    from stable_baselines3.common.env_checker import check_env
+    check_env = pytest.importorskip("stable_baselines3.common.env_checker").check_env
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")

@@ -38,7 +38,8 @@ def test_registered_under_both_ids():
 @pytest.mark.parametrize("name", sorted(CONFIGS))
 def test_gymnasium_and_sb3_checkers_pass_with_warnings_as_errors(name):
     from gymnasium.utils.env_checker import check_env as gym_check_env
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    sb3_check_env = pytest.importorskip("stable_baselines3.common.env_checker").check_env
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -241,7 +242,7 @@ def test_env_pickles_and_runs_in_subproc_vec_env():
     a = np.full(5, 0.1, np.float32)
     assert clone.step(a)[1] == env.step(a)[1]
 
-    from stable_baselines3.common.vec_env import SubprocVecEnv
+    SubprocVecEnv = pytest.importorskip("stable_baselines3.common.vec_env").SubprocVecEnv
 
     venv = SubprocVecEnv([lambda: FrisbeeThrowEnv(reward="target") for _ in range(2)])
     try:

@@ -9,10 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import frisbee_gym  # noqa: F401
-from agents.baselines import HandcraftedThrow, OracleAgent, RandomAgent
-from agents.sb3 import evaluate, train
-from frisbee_gym.envs.frisbee_throw import COMMON_THROW, FrisbeeThrowEnv, ThrowConfig
+pytest.importorskip("stable_baselines3", reason="train.py and agents/sb3.py need the 'rl' extra")
+
+import frisbee_gym  # noqa: E402, F401
+from agents.baselines import HandcraftedThrow, OracleAgent, RandomAgent  # noqa: E402
+from agents.sb3 import evaluate, train  # noqa: E402
+from frisbee_gym.envs.frisbee_throw import COMMON_THROW, FrisbeeThrowEnv, ThrowConfig  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))

@@ -1,4 +1,4 @@
-"""The native FrisbeeThrow vector env: equal to single envs with the same seeds, autoreset contracts, SB3."""
+"""The native FrisbeeThrow vector env: equal to single envs with the same seeds, autoreset contracts."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 import frisbee_gym  # noqa: F401
 from frisbee_gym.envs.frisbee_throw import FrisbeeThrowEnv
-from frisbee_gym.envs.vector import FrisbeeThrowSB3VecEnv, FrisbeeThrowVectorEnv
+from frisbee_gym.envs.vector import FrisbeeThrowVectorEnv
 
 NOISY = dict(reward="target", wind="random", release_noise=(0.5, 2.0, 1.0, 1.0, 1.0))
 
@@ -98,36 +98,3 @@ def test_vector_env_rejects_nan_actions_and_a_missing_reset():
         venv.step(np.array([[0, 0, 0, 0, 0], [0, np.nan, 0, 0, 0]]))
     with pytest.raises(ValueError, match="shape"):
         venv.step(np.zeros((3, 5)))
-
-
-def test_sb3_adapter_follows_the_vecenv_contract():
-    venv = FrisbeeThrowSB3VecEnv(4, reward="target")
-    venv.seed(3)
-    obs = venv.reset()
-    ref = FrisbeeThrowVectorEnv(4, reward="target")
-    ref_obs, _ = ref.reset(seed=3)
-    assert np.array_equal(obs, ref_obs)
-    a = np.full((4, 5), 0.3, np.float32)
-    venv.step_async(a)
-    nxt, rewards, dones, infos = venv.step_wait()
-    _, ref_r, _, _, ref_info = ref.step(a)
-    assert rewards.dtype == np.float32 and np.array_equal(rewards, ref_r.astype(np.float32))
-    assert dones.all() and len(infos) == 4
-    for i, d in enumerate(infos):
-        assert np.array_equal(d["terminal_observation"], ref_info["final_obs"][i])
-        assert d["TimeLimit.truncated"] is False
-        assert d["episode"]["r"] == ref_r[i] and d["episode"]["l"] == 1
-        assert d["reward_miss"] + d["reward_hit"] == ref_r[i]
-    assert venv.get_attr("config") == [ref.config] * 4
-    assert venv.env_is_wrapped(gym.Wrapper) == [False] * 4
-
-
-def test_ppo_learns_a_few_hundred_steps_on_the_adapter():
-    from stable_baselines3 import PPO
-
-    venv = FrisbeeThrowSB3VecEnv(16)
-    venv.seed(0)
-    model = PPO("MlpPolicy", venv, n_steps=8, batch_size=64, n_epochs=2, seed=0, device="cpu")
-    model.learn(total_timesteps=256)
-    action, _ = model.predict(venv.reset(), deterministic=True)
-    assert action.shape == (16, 5) and np.all(np.isfinite(action))

@@ -5,8 +5,8 @@
   like ``SyncVectorEnv`` seeds its sub-envs (``seed + i``), and all the per-throw numbers come from the
   same :class:`~frisbee_gym.envs.frisbee_throw.ThrowConfig` code the single env runs, so its results
   equal ``N`` single envs with the same seeds.
-* :class:`FrisbeeThrowSB3VecEnv` adapts it to Stable-Baselines3's ``VecEnv`` (SB3 does not take a
-  Gymnasium ``VectorEnv``).
+* ``agents.sb3.FrisbeeThrowSB3VecEnv`` (in the repository's ``agents/``, with the rest of the SB3 code)
+  adapts it to Stable-Baselines3's ``VecEnv``; this module imports neither SB3 nor torch.
 
 Autoreset: the mode is the ``autoreset_mode`` kwarg, declared in ``metadata["autoreset_mode"]``.
 The default is ``SAME_STEP`` because every episode is one throw: each ``step`` throws in every sub-env,
@@ -18,14 +18,12 @@ are supported too, with the same meaning as in ``SyncVectorEnv``.
 
 from __future__ import annotations
 
-import time
 from typing import Any
 
 import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
 from frisbee_gym.envs.frisbee_throw import ThrowConfig
 
@@ -223,78 +221,3 @@ class FrisbeeThrowVectorEnv(VectorEnv):
 
     def close_extras(self, **kwargs: Any) -> None:
         pass
-
-
-class FrisbeeThrowSB3VecEnv(VecEnv):
-    """Stable-Baselines3 ``VecEnv`` over one :class:`FrisbeeThrowVectorEnv` (``SAME_STEP`` autoreset).
-
-    SB3's contract: ``step_wait`` returns the next episode's observation, ``dones``, and per-env info
-    dicts with ``terminal_observation`` (the finished episode's observation), ``TimeLimit.truncated``
-    (always False) and ``episode`` (``r``, ``l``, ``t``, as SB3's ``Monitor`` writes them, so that the
-    rollout logs show the episode reward), plus the env's own step info.
-
-    Args:
-        num_envs: number of sub-envs.
-        **kwargs: the ``FrisbeeThrowEnv`` keyword arguments.
-    """
-
-    def __init__(self, num_envs: int = 1, **kwargs: Any) -> None:
-        self.venv = FrisbeeThrowVectorEnv(num_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
-        super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
-        self._actions: np.ndarray | None = None
-        self._t0 = time.perf_counter()
-        self.render_mode = None
-
-    @property
-    def config(self) -> ThrowConfig:
-        return self.venv.config
-
-    def reset(self) -> np.ndarray:
-        seeds = None if all(s is None for s in self._seeds) else list(self._seeds)
-        obs, _ = self.venv.reset(seed=seeds)
-        self._reset_seeds()
-        self._reset_options()
-        return obs
-
-    def step_async(self, actions: np.ndarray) -> None:
-        self._actions = np.asarray(actions)
-
-    def step_wait(self) -> VecEnvStepReturn:
-        if self._actions is None:
-            raise RuntimeError("step_wait() called without step_async()")
-        obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
-        self._actions = None
-        final = info["final_info"]
-        keys = [k for k in final if not k.startswith("_")]
-        cols = {k: final[k].tolist() for k in keys}
-        t = round(time.perf_counter() - self._t0, 6)
-        terminal = info["final_obs"]
-        rew = rewards.tolist()
-        infos = []
-        for i in range(self.num_envs):
-            d: dict[str, Any] = {k: cols[k][i] for k in keys}
-            d["terminal_observation"] = terminal[i]
-            d["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
-            d["episode"] = {"r": rew[i], "l": 1, "t": t}
-            infos.append(d)
-        dones = terminated | truncated
-        return obs, rewards.astype(np.float32), dones, infos
-
-    def close(self) -> None:
-        self.venv.close()
-
-    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
-        value = getattr(self.venv, attr_name)
-        return [value for _ in self._get_indices(indices)]
-
-    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
-        setattr(self.venv, attr_name, value)
-
-    def env_method(
-        self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any
-    ) -> list[Any]:
-        method = getattr(self.venv, method_name)
-        return [method(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
-
-    def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
-        return [False for _ in self._get_indices(indices)]

@@ -1,0 +1,36 @@
+"""SAC for both envs (rl-zoo3 format; see :mod:`frisbee_gym.hyperparams`)."""
+
+hyperparams = {
+    "FrisbeeThrow-v0": dict(
+        n_envs=16,
+        n_timesteps=40_000,
+        policy="MlpPolicy",
+        learning_rate=1e-3,
+        buffer_size=200_000,
+        learning_starts=1_000,
+        batch_size=256,
+        gamma=0.0,
+        tau=0.02,
+        train_freq=1,
+        gradient_steps=2,
+        policy_kwargs=dict(net_arch=[64, 64]),
+    ),
+    "ArmThrow-v0": dict(
+        n_envs=4,
+        n_timesteps=100_000,
+        policy="MlpPolicy",
+        learning_rate=3e-4,
+        buffer_size=300_000,
+        learning_starts=2_000,
+        batch_size=256,
+        gamma=0.995,
+        tau=0.01,
+        train_freq=1,
+        gradient_steps=1,
+        # SB3's default entropy weight starts at 1.0: over a 104-step episode the entropy bonus then pays
+        # more than the 10-point failure penalty, so the first SAC runs learned never to release. Start
+        # at 0.01 (still tuned automatically towards the target entropy).
+        ent_coef="auto_0.01",
+        policy_kwargs=dict(net_arch=[128, 128]),
+    ),
+}

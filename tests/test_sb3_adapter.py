@@ -1,0 +1,45 @@
+"""agents/sb3.py's Stable-Baselines3 VecEnv over the native FrisbeeThrow vector env (needs the 'rl' extra)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3", reason="the SB3 adapter needs the 'rl' extra")
+
+from agents.sb3 import FrisbeeThrowSB3VecEnv  # noqa: E402
+from frisbee_gym.envs.vector import FrisbeeThrowVectorEnv  # noqa: E402
+
+
+def test_sb3_adapter_follows_the_vecenv_contract():
+    venv = FrisbeeThrowSB3VecEnv(4, reward="target")
+    venv.seed(3)
+    obs = venv.reset()
+    ref = FrisbeeThrowVectorEnv(4, reward="target")
+    ref_obs, _ = ref.reset(seed=3)
+    assert np.array_equal(obs, ref_obs)
+    a = np.full((4, 5), 0.3, np.float32)
+    venv.step_async(a)
+    nxt, rewards, dones, infos = venv.step_wait()
+    _, ref_r, _, _, ref_info = ref.step(a)
+    assert rewards.dtype == np.float32 and np.array_equal(rewards, ref_r.astype(np.float32))
+    assert dones.all() and len(infos) == 4
+    for i, d in enumerate(infos):
+        assert np.array_equal(d["terminal_observation"], ref_info["final_obs"][i])
+        assert d["TimeLimit.truncated"] is False
+        assert d["episode"]["r"] == ref_r[i] and d["episode"]["l"] == 1
+        assert d["reward_miss"] + d["reward_hit"] == ref_r[i]
+    assert venv.get_attr("config") == [ref.config] * 4
+    assert venv.env_is_wrapped(gym.Wrapper) == [False] * 4
+
+
+def test_ppo_learns_a_few_hundred_steps_on_the_adapter():
+    from stable_baselines3 import PPO
+
+    venv = FrisbeeThrowSB3VecEnv(16)
+    venv.seed(0)
+    model = PPO("MlpPolicy", venv, n_steps=8, batch_size=64, n_epochs=2, seed=0, device="cpu")
+    model.learn(total_timesteps=256)
+    action, _ = model.predict(venv.reset(), deterministic=True)
+    assert action.shape == (16, 5) and np.all(np.isfinite(action))
