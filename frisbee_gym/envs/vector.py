@@ -29,12 +29,16 @@ from frisbee_gym.envs.frisbee_throw import ThrowConfig
 
 
 def _mode(value: Any) -> AutoresetMode:
+    """An ``AutoresetMode`` from itself, its value (``"NextStep"``) or its name (``"next_step"``)."""
     if isinstance(value, AutoresetMode):
         return value
+    by_name = {m.name.lower(): m for m in AutoresetMode}
+    if isinstance(value, str) and value.lower() in by_name:
+        return by_name[value.lower()]
     try:
         return AutoresetMode(value)
     except ValueError as err:
-        names = [m.value for m in AutoresetMode]
+        names = [m.value for m in AutoresetMode] + list(by_name)
         raise ValueError(f"autoreset_mode must be an AutoresetMode or one of {names}, got {value!r}") from err
 
 
