@@ -28,24 +28,6 @@ COMMON_THROW = (14.0, 50.0, 11.0, 0.0, 5.0)
 # Its downrange distance in the thesis (Sec. 2.4.3: "about 25 m" with the Potts & Crowther tables).
 COMMON_THROW_RANGE_M = 25.0
 
-INFO_KEYS = (
-    "release_speed",
-    "release_spin",
-    "release_pitch",
-    "release_roll",
-    "release_aoa",
-    "landing_x",
-    "landing_y",
-    "flight_time",
-    "peak_height",
-    "landing_speed",
-    "landed",
-    "wind_x",
-    "wind_y",
-    "wind_z",
-)
-TARGET_INFO_KEYS = ("target_x", "target_y", "miss_distance", "hit")
-
 
 def _pair(name: str, value: Any) -> tuple[float, float]:
     try:
@@ -326,9 +308,6 @@ class ThrowConfig:
         info.update(parts)
         return reward, info
 
-    def reward_keys(self) -> tuple[str, ...]:
-        return ("reward_miss", "reward_hit") if self.has_target else ("reward_distance",)
-
 
 def _scalar(v: Any) -> Any:
     v = np.asarray(v)
@@ -435,7 +414,6 @@ class FrisbeeThrowEnv(gym.Env[np.ndarray, np.ndarray]):
         self._target = np.zeros(2)
         self._wind = np.zeros(3)
         self._last: dict[str, Any] | None = None
-        self._done = False
         self._fig: Any = None
 
     def reset(
@@ -444,7 +422,6 @@ class FrisbeeThrowEnv(gym.Env[np.ndarray, np.ndarray]):
         super().reset(seed=seed)
         self._target, self._wind = self.config.draw_episode(self.np_random)
         self._last = None
-        self._done = False
         obs = self.config.observe(self._target, self._wind)[0]
         info: dict[str, Any] = {}
         if self.config.has_target:
@@ -463,7 +440,6 @@ class FrisbeeThrowEnv(gym.Env[np.ndarray, np.ndarray]):
         reward, info_arr = cfg.outcome(result, release, self._target[None], self._wind[None])
         info = {k: _scalar(v[0]) for k, v in info_arr.items()}
         self._last = dict(release=release[0], wind=self._wind.copy(), target=self._target.copy(), info=info)
-        self._done = True
         obs = cfg.observe(self._target, self._wind)[0]
         if self.render_mode == "human":
             self.render()
