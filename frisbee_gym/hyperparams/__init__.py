@@ -8,11 +8,13 @@ arguments. rl-zoo3 reads a Python module given as its config, so from a plain in
         --conf-file frisbee_gym.hyperparams.ppo
 
 The repository's ``train.py`` (``agents/sb3.py``) reads the same dicts, so the tuned values have one
-home. Plain data: nothing here imports torch or Stable-Baselines3.
+home. Plain data: nothing here imports torch or Stable-Baselines3. rl-zoo3 needs the module-level
+``hyperparams`` dicts; treat them as read-only and take copies with :func:`zoo_hyperparams`.
 """
 
 from __future__ import annotations
 
+import copy
 import importlib
 from typing import Any
 
@@ -33,4 +35,4 @@ def zoo_hyperparams(algo: str, env_id: str) -> dict[str, Any]:
     key = env_id.split(":")[-1]
     if key not in table:
         raise ValueError(f"no tuned {algo} hyperparameters for {env_id!r}; known: {sorted(table)}")
-    return {k: (dict(v) if isinstance(v, dict) else v) for k, v in table[key].items()}
+    return copy.deepcopy(table[key])
