@@ -227,7 +227,7 @@ def release_states(speed, spin, pitch, roll, aoa, height=1.0, direction=0.0) -> 
     if np.any(h < 0):
         raise ValueError("release height must be >= 0 m")
     y = np.empty(v.shape + (13,))
-    flat = [np.ascontiguousarray(a).ravel() for a in arrs]  # broadcast views are read-only
+    flat = [np.array(a, dtype=float).ravel() for a in arrs]  # copies: broadcast views are read-only
     _release_states_into(*flat, y.reshape(-1, 13))
     return y
 
