@@ -137,3 +137,45 @@ def test_bad_hand_states_are_rejected():
         hand_to_flight(HandState(**{**ok, "position": np.array([0, 0, -0.1])}))
     with pytest.raises(ValueError, match="stance_deg"):
         hand_to_flight(HandState(**ok), stance_deg=float("inf"))
+
+
+def test_prepared_single_flight_is_simulate_batch_bit_for_bit():
+    """SingleFlight makes simulate_batch's own kernel call for N = 1: the same landing to the last bit."""
+    from frisbee_gym.arm.flight import SingleFlight
+    from frisbee_gym.envs.arm_throw import FLIGHT_INTEGRATOR
+    from frisbee_gym.physics import simulate_batch
+
+    fl = SingleFlight(model="potts-crowther", t_end=15.0, **FLIGHT_INTEGRATOR)
+    for rel in (Release(14.0, 50.0, 11.0, 0.0, 5.0, 1.0), Release(9.6, 25.0, 11.8, 0.3, 7.5, 1.06),
+                Release(3.0, -20.0, -30.0, 40.0, -50.0, 0.5)):
+        y0 = release_state(rel)
+        land = fl.fly(y0)
+        ref = simulate_batch(y0[None], model="potts-crowther", t_end=15.0, **FLIGHT_INTEGRATOR)
+        assert land.landed == bool(ref.landed[0])
+        assert land.x == ref.final_state[0, 0] and land.y == ref.final_state[0, 1]
+        assert land.flight_time == ref.flight_time_s[0]
+
+
+def test_compiled_release_from_the_arm_state_is_hand_to_flight():
+    """The env's one-call release (kinematics + conversion) equals hand_state -> hand_to_flight."""
+    from frisbee_gym.arm.kinematics import joint_profile, torso_profile
+    from frisbee_gym.arm.model import DISC_PARAMS, hand_state, torso_vector
+    from frisbee_gym.arm.release import N_SUMMARY, SUMMARY_FIELDS
+    from frisbee_gym.arm.step import release_state as arm_release
+
+    prof = torso_profile()
+    ref = joint_profile()
+    grip = np.ascontiguousarray(P.grip_axes())
+    rng = np.random.default_rng(3)
+    for t in (-0.3, -0.1, 0.0):
+        y = np.concatenate([ref(t)[:, 0] + rng.normal(0, 0.05, 6), ref(t)[:, 1] + rng.normal(0, 0.5, 6), [0.0]])
+        st = math.radians(P.STANCE_DEG)
+        y13 = np.empty(13)
+        summ = np.empty(N_SUMMARY)
+        code = arm_release(y, t, DISC_PARAMS, prof.x, prof.c, prof.n, grip, math.cos(st), math.sin(st),
+                           P.MASS_DISC, P.IA_DISC, P.ID_DISC, y13, summ)
+        assert code == 0
+        y_ref, s_ref = hand_to_flight(hand_state(y[:6], y[6:12], torso_vector(t, prof)), stance_deg=P.STANCE_DEG)
+        assert np.allclose(y13, y_ref, rtol=0, atol=1e-12)
+        for k, v in zip(SUMMARY_FIELDS, summ, strict=True):
+            assert v == pytest.approx(getattr(s_ref, k), abs=1e-10)

@@ -10,12 +10,11 @@ One conversion, :func:`hand_to_flight`, documented here and in ``docs/arm.md``:
    axis (along the hand, in the disc plane).
    The thrower stands at ``stance_deg`` about the vertical (positive anticlockwise from above) from the
    thesis's N frame: everything is turned by it first, so that downrange +x is the target direction.
-3. These give the thesis's 12-state (App. A: N frame x forward, y right, z down; roll phi, pitch theta,
-   spin angle gamma with ``[d1 d2 c3] = Rx(phi) Ry(theta) Rz(gamma)``; rates from the angular velocity
-   on the C axes ``[phid cos(theta), thetad, phid sin(theta) + gammad]``), and
-   ``frisbee_gym.physics.thesis_to_public`` turns that into the flight core's 13-state. Going through
-   the thesis's own definitions keeps this function independent of how the public quaternion is laid
-   out.
+3. The disc's axes in world, ``D = Rs R_hand grip`` (``Rs`` the stance turn), are exactly the public
+   state's body axes (:mod:`frisbee_gym.physics.frames`: body x = the thesis's d1, body y = n x d1 =
+   -d2, body z = n = -c3), so the public quaternion is D's (Shepperd's method) and the angular velocity
+   is the hand's: closed form, compiled (:func:`disc_release`), no angles in between. The tests check it
+   against the thesis's own definitions (App. A angles -> ``frisbee_gym.physics.thesis_to_public``).
 4. The ground is ``z = 0``; the state's horizontal origin is moved below the disc (the flight core's
    convention), so ``range_m`` is measured from the release point along +x (the throw direction x_N).
 
@@ -33,10 +32,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from frisbee_gym.arm.model import HandState
-
-_P = np.array([1.0, -1.0, -1.0])  # public <-> thesis (180 deg about x)
 
 
 @dataclass(frozen=True)
@@ -60,32 +58,151 @@ class ReleaseSummary:
         return dict(self.__dict__)
 
 
-def _thesis_angles(c3: np.ndarray, d1: np.ndarray) -> tuple[float, float, float]:
-    """(phi, theta, gamma) of ``[d1, c3 x d1, c3] = Rx(phi) Ry(theta) Rz(gamma)`` (thesis axes)."""
-    th = math.asin(max(-1.0, min(1.0, float(c3[0]))))
-    phi = math.atan2(-float(c3[1]), float(c3[2]))
-    cp, sp, ct, st = math.cos(phi), math.sin(phi), math.cos(th), math.sin(th)
-    Rx = np.array([[1, 0, 0], [0, cp, -sp], [0, sp, cp]])
-    Ry = np.array([[ct, 0, st], [0, 1, 0], [-st, 0, ct]])
-    d1_c = (Rx @ Ry).T @ d1  # d1 on the intermediate C axes: (cos gamma, sin gamma, 0)
-    return phi, th, math.atan2(float(d1_c[1]), float(d1_c[0]))
+# layout of the summary vector written by :func:`disc_release` (the fields of ReleaseSummary, in order)
+SUMMARY_FIELDS = ("speed", "spin", "pitch", "roll", "aoa", "alpha", "height", "direction", "wobble",
+                  "kinetic_energy", "kinetic_energy_translational", "kinetic_energy_rotational")
+N_SUMMARY = len(SUMMARY_FIELDS)
+_RAD2DEG = 180.0 / math.pi
 
 
-def _thesis_state(position, velocity, c3_pub, d1_pub, omega_pub) -> np.ndarray:
-    c3 = _P * c3_pub
-    d1 = _P * d1_pub
-    phi, th, gam = _thesis_angles(c3, d1)
-    cp, sp, ct, st = math.cos(phi), math.sin(phi), math.cos(th), math.sin(th)
-    R_c = np.array([[1, 0, 0], [0, cp, -sp], [0, sp, cp]]) @ np.array([[ct, 0, st], [0, 1, 0], [-st, 0, ct]])
-    w_c = R_c.T @ (_P * omega_pub)
-    if abs(ct) < 1e-9:
-        raise ValueError("disc axis horizontal at release (thesis pitch = +-90 deg): angles undefined")
-    phid = w_c[0] / ct
-    s = np.empty(12)
-    s[0:3] = _P * position
-    s[3:6] = _P * velocity
-    s[6:12] = (phi, th, phid, w_c[1], w_c[2] - phid * st, gam)
-    return s
+@njit(cache=True, nogil=True, inline="always")
+def quat_from_matrix(R, q):
+    """Unit quaternion ``q`` (4,) = (w, x, y, z), w >= 0, of the proper rotation matrix ``R`` (3, 3).
+
+    Shepperd's method (the largest of 1 + tr, 1 + 2 R_ii - tr under the root), the same branch choice and
+    sign convention as :func:`frisbee_gym.physics.frames.matrix_to_quat`, in scalar compiled code. (It
+    belongs in physics/frames.py; it lives here until the lead's rewrite of the physics lands.)
+    """
+    m00 = R[0, 0]
+    m11 = R[1, 1]
+    m22 = R[2, 2]
+    tr = m00 + m11 + m22
+    k = 0
+    best = tr
+    if m00 > best:
+        k = 1
+        best = m00
+    if m11 > best:
+        k = 2
+        best = m11
+    if m22 > best:
+        k = 3
+    if k == 0:
+        s = 2.0 * math.sqrt(max(1.0 + tr, 1e-300))
+        w, x, y, z = 0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s
+    elif k == 1:
+        s = 2.0 * math.sqrt(max(1.0 + m00 - m11 - m22, 1e-300))
+        w, x, y, z = (R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s
+    elif k == 2:
+        s = 2.0 * math.sqrt(max(1.0 + m11 - m00 - m22, 1e-300))
+        w, x, y, z = (R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s
+    else:
+        s = 2.0 * math.sqrt(max(1.0 + m22 - m00 - m11, 1e-300))
+        w, x, y, z = (R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s
+    if w < 0.0:
+        w, x, y, z = -w, -x, -y, -z
+    nq = math.sqrt(w * w + x * x + y * y + z * z)
+    q[0] = w / nq
+    q[1] = x / nq
+    q[2] = y / nq
+    q[3] = z / nq
+
+
+@njit(cache=True, nogil=True)
+def disc_release(pos, vel, R_hand, omega, grip, cs, ss, disc_mass, Ia, Id, y13, summ):
+    """The disc's public 13-state ``y13`` and its summary ``summ`` (N_SUMMARY,) from the hand's state.
+
+    ``pos``, ``vel``, ``omega`` (3,) and ``R_hand`` (3, 3) in the thesis N frame (x_N, y left, z up);
+    ``grip`` (3, 3) the disc axes (d1, d2, n) in hand axes; ``(cs, ss)`` = cos, sin of the stance angle.
+    Closed form: with ``Rs`` the stance turn, the disc's axes in world are ``D = Rs R_hand grip``, and
+    D's columns are exactly the public state's body axes (x = the thesis's d1, y = n x d1 = -d2, z = the
+    top normal n = -c3; :mod:`frisbee_gym.physics.frames`), so the quaternion is D's. Returns 0, or
+    1 for a non-finite hand state, 2 for a release below the ground (nothing is written then).
+    """
+    p = np.empty(3)
+    v = np.empty(3)
+    w = np.empty(3)
+    D = np.empty((3, 3))
+    for i in range(3):
+        if not (math.isfinite(pos[i]) and math.isfinite(vel[i]) and math.isfinite(omega[i])):
+            return 1
+        for j in range(3):
+            if not math.isfinite(R_hand[i, j]):
+                return 1
+    # the stance turn about the vertical: p = Rs pos, v = Rs vel, w = Rs omega
+    p[0] = cs * pos[0] - ss * pos[1]
+    p[1] = ss * pos[0] + cs * pos[1]
+    p[2] = pos[2]
+    v[0] = cs * vel[0] - ss * vel[1]
+    v[1] = ss * vel[0] + cs * vel[1]
+    v[2] = vel[2]
+    w[0] = cs * omega[0] - ss * omega[1]
+    w[1] = ss * omega[0] + cs * omega[1]
+    w[2] = omega[2]
+    if p[2] < 0.0:
+        return 2
+    for j in range(3):
+        a0 = R_hand[0, 0] * grip[0, j] + R_hand[0, 1] * grip[1, j] + R_hand[0, 2] * grip[2, j]
+        a1 = R_hand[1, 0] * grip[0, j] + R_hand[1, 1] * grip[1, j] + R_hand[1, 2] * grip[2, j]
+        a2 = R_hand[2, 0] * grip[0, j] + R_hand[2, 1] * grip[1, j] + R_hand[2, 2] * grip[2, j]
+        D[0, j] = cs * a0 - ss * a1
+        D[1, j] = ss * a0 + cs * a1
+        D[2, j] = a2
+    y13[0] = 0.0
+    y13[1] = 0.0
+    y13[2] = p[2]
+    for i in range(3):
+        y13[3 + i] = v[i]
+        y13[10 + i] = w[i]
+    q = np.empty(4)
+    quat_from_matrix(D, q)
+    for i in range(4):
+        y13[6 + i] = q[i]
+    # summary: c3 = -n (down through the underside), in the frame turned to the velocity's heading
+    nx = D[0, 2]
+    ny = D[1, 2]
+    nz = D[2, 2]
+    speed = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    vh = math.hypot(v[0], v[1])
+    psi = math.atan2(v[1], v[0]) if vh > 1e-12 else 0.0
+    cz = math.cos(psi)
+    sz = math.sin(psi)
+    nhx = cz * nx + sz * ny  # Rz(-psi) n
+    nhy = -sz * nx + cz * ny
+    # thesis c3 = P (-n_h), P = diag(1, -1, -1): theta = asin(c3_x), phi = atan2(-c3_y, c3_z)
+    theta = math.asin(max(-1.0, min(1.0, -nhx)))
+    phi = math.atan2(-nhy, nz)
+    spin = -(w[0] * nx + w[1] * ny + w[2] * nz)  # about c3, positive clockwise from above
+    v_n = -(v[0] * nx + v[1] * ny + v[2] * nz)
+    px_ = v[0] + v_n * nx  # the velocity in the disc plane: v - v_n c3
+    py_ = v[1] + v_n * ny
+    pz_ = v[2] + v_n * nz
+    v_p = math.sqrt(px_ * px_ + py_ * py_ + pz_ * pz_)
+    path = math.atan2(v[2], vh)
+    ox = w[0] + spin * nx  # the angular velocity off the disc axis: w - spin c3, c3 = -n
+    oy = w[1] + spin * ny
+    oz = w[2] + spin * nz
+    wobble = math.sqrt(ox * ox + oy * oy + oz * oz)
+    ke_t = 0.5 * disc_mass * speed * speed
+    ke_r = 0.5 * (Ia * spin * spin + Id * wobble * wobble)
+    summ[0] = speed
+    summ[1] = spin
+    summ[2] = theta * _RAD2DEG
+    summ[3] = phi * _RAD2DEG
+    summ[4] = (theta - path) * _RAD2DEG
+    summ[5] = math.atan2(v_n, v_p) * _RAD2DEG
+    summ[6] = p[2]
+    summ[7] = psi * _RAD2DEG
+    summ[8] = wobble
+    summ[9] = ke_t + ke_r
+    summ[10] = ke_t
+    summ[11] = ke_r
+    return 0
+
+
+def summary_from_vector(summ: np.ndarray) -> ReleaseSummary:
+    """The :class:`ReleaseSummary` of a vector written by :func:`disc_release`."""
+    return ReleaseSummary(**{k: float(x) for k, x in zip(SUMMARY_FIELDS, summ, strict=True)})
 
 
 def hand_to_flight(hand: HandState, *, stance_deg: float = 0.0, grip: np.ndarray | None = None,
@@ -93,52 +210,28 @@ def hand_to_flight(hand: HandState, *, stance_deg: float = 0.0, grip: np.ndarray
                    Id: float = 0.001219) -> tuple[np.ndarray, ReleaseSummary]:
     """The flight core's 13-state (public frame) of the disc released from ``hand``, and a summary.
 
-    Raises ValueError for a release below the ground, a non-finite hand state, or a disc axis exactly
-    horizontal (where the thesis's angles are undefined).
+    The numbers are :func:`disc_release`'s (compiled, closed form). Raises ValueError for a release below
+    the ground, a non-finite hand state or stance.
     """
     from frisbee_gym.arm.params import grip_axes
-    from frisbee_gym.physics import thesis_to_public
 
-    A = np.asarray(grip_axes() if grip is None else grip, dtype=float)
+    A = np.ascontiguousarray(grip_axes() if grip is None else grip, dtype=float)
     if not math.isfinite(stance_deg):
         raise ValueError(f"stance_deg must be finite, got {stance_deg!r}")
-    cs, ss = math.cos(math.radians(stance_deg)), math.sin(math.radians(stance_deg))
-    Rs = np.array([[cs, -ss, 0.0], [ss, cs, 0.0], [0.0, 0.0, 1.0]])
-    pos = Rs @ np.asarray(hand.position, dtype=float)
-    vel = Rs @ np.asarray(hand.velocity, dtype=float)
-    R = Rs @ np.asarray(hand.R, dtype=float) @ A  # disc axes (d1, d2, n) in world
-    w = Rs @ np.asarray(hand.omega, dtype=float)
-    for name, a in (("position", pos), ("velocity", vel), ("R", R), ("omega", w)):
+    arrays = {}
+    for name in ("position", "velocity", "R", "omega"):
+        a = np.ascontiguousarray(getattr(hand, name), dtype=float)
         if not np.all(np.isfinite(a)):
             raise ValueError(f"hand {name} is not finite: {a}")
-    if pos[2] < 0:
-        raise ValueError(f"release below the ground (z = {pos[2]:.3f} m)")
-    c3 = -R[:, 2]  # down through the underside
-    d1 = R[:, 0]
-    start = np.array([0.0, 0.0, pos[2]])
-    y13 = thesis_to_public(_thesis_state(start, vel, c3, d1, w))
-
-    # summary, in the frame turned to the horizontal direction of the velocity
-    psi = math.atan2(vel[1], vel[0]) if math.hypot(vel[0], vel[1]) > 1e-12 else 0.0
-    cz, sz = math.cos(-psi), math.sin(-psi)
-    Rz = np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]])
-    s = _thesis_state(start, Rz @ vel, Rz @ c3, Rz @ d1, Rz @ w)
-    speed = float(np.linalg.norm(vel))
-    spin = float(w @ c3)
-    v_n = float(vel @ c3)
-    v_p = float(np.linalg.norm(vel - v_n * c3))
-    alpha = math.degrees(math.atan2(v_n, v_p))
-    path = math.degrees(math.atan2(vel[2], math.hypot(vel[0], vel[1])))
-    wobble = float(np.linalg.norm(w - spin * c3))
-    ke_t = 0.5 * disc_mass * speed * speed
-    ke_r = 0.5 * (Ia * spin * spin + Id * wobble * wobble)
-    summary = ReleaseSummary(
-        speed=speed, spin=spin, pitch=math.degrees(s[7]), roll=math.degrees(s[6]),
-        aoa=math.degrees(s[7]) - path, alpha=alpha,
-        height=float(pos[2]), direction=math.degrees(psi), wobble=wobble,
-        kinetic_energy=ke_t + ke_r, kinetic_energy_translational=ke_t, kinetic_energy_rotational=ke_r,
-    )
-    return y13, summary
+        arrays[name] = a
+    y13 = np.empty(13)
+    summ = np.empty(N_SUMMARY)
+    rad = math.radians(stance_deg)
+    code = disc_release(arrays["position"], arrays["velocity"], arrays["R"], arrays["omega"], A, math.cos(rad),
+                        math.sin(rad), float(disc_mass), float(Ia), float(Id), y13, summ)
+    if code == 2:
+        raise ValueError(f"release below the ground (z = {arrays['position'][2]:.3f} m)")
+    return y13, summary_from_vector(summ)
 
 
 def calibrate_grip(aoa_deg: float = 7.5) -> tuple[tuple[float, float], float]:

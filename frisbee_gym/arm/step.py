@@ -11,7 +11,8 @@ in the ``P_*`` offsets) so that the call has few arguments to unbox. Sums are le
 observation is clipped into the box after non-finite entries are set to 0, as the env always did.
 
 numba's on-disk cache (``cache=True``) is keyed on this file only: after editing
-:mod:`frisbee_gym.arm.model`, :mod:`frisbee_gym.arm.kinematics` or the generated code, touch this file
+:mod:`frisbee_gym.arm.model`, :mod:`frisbee_gym.arm.kinematics`, :mod:`frisbee_gym.arm.release` or the
+generated code, touch this file
 (or clear ``__pycache__``) so that these functions are compiled again.
 """
 
@@ -25,6 +26,7 @@ from numba import njit
 from frisbee_gym.arm import _generated_arm as gen
 from frisbee_gym.arm.kinematics import torso_state
 from frisbee_gym.arm.model import rk4_into, shoulder_map
+from frisbee_gym.arm.release import disc_release
 
 N_OBS = 28
 # offsets into the parameter vector ``par``
@@ -182,3 +184,20 @@ def control_step(a, y, t, t_new, n_sub, par, dp, px, pc, pn, out):
     _observe(y, t_new, par, dp, px, pc, pn, buf, tor, np.empty((10, 3)), np.empty(3), np.empty((3, 3)), np.empty(3),
              out)
     return r_effort, r_limits, code, p
+
+
+@njit(cache=True, nogil=True)
+def release_state(y, t, dp, px, pc, pn, grip, cs, ss, disc_mass, Ia, Id, y13, summ):
+    """The disc released from the arm state ``y`` at time ``t``: its public 13-state and summary.
+
+    The hand's kinematics (generated code) then :func:`frisbee_gym.arm.release.disc_release`; returns its
+    code (0 ok, 1 non-finite, 2 below the ground).
+    """
+    tor = np.empty(18)
+    torso_state(t, px, pc, pn, np.empty((pn.shape[0], 3)), tor)
+    pos = np.empty((10, 3))
+    v = np.empty(3)
+    R = np.empty((3, 3))
+    w = np.empty(3)
+    gen.eval_kin(y[0:6], y[6:12], tor, dp, pos, v, R, w)
+    return disc_release(pos[9], v, R, w, grip, cs, ss, disc_mass, Ia, Id, y13, summ)

@@ -13,19 +13,22 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from frisbee_gym.arm.flight import SingleFlight
 from frisbee_gym.arm.kinematics import acceleration_start, joint_profile, torso_profile, torso_state
 from frisbee_gym.arm.model import DISC_PARAMS, hand_state
-from frisbee_gym.arm.params import STANCE_DEG
-from frisbee_gym.arm.release import hand_to_flight
+from frisbee_gym.arm.params import IA_DISC, ID_DISC, MASS_DISC, STANCE_DEG, grip_axes
+from frisbee_gym.arm.release import N_SUMMARY, SUMMARY_FIELDS
 from frisbee_gym.arm.step import (
     FAIL_HYPEREXTENSION,
     FAIL_NONE,
     FAIL_NONFINITE,
     FAIL_RANGE,
     N_OBS,
+    P_TAIL,
     control_step,
     observe,
     pack_params,
+    release_state,
 )
 
 DEG = math.pi / 180.0
@@ -52,6 +55,8 @@ _OBS_HIGH = np.array(
 FAIL_T_MAX = 4
 _FAILURES = {FAIL_NONFINITE: "non-finite arm state", FAIL_HYPEREXTENSION: "elbow hyperextension",
              FAIL_RANGE: "joint out of range", FAIL_T_MAX: "no release by t_max"}
+_RELEASE_FAILURES = {1: "release: the hand state is not finite", 2: "release: below the ground"}
+_RELEASE_KEYS = tuple(f"release_{k}" for k in SUMMARY_FIELDS)
 
 
 #: The flight after release is flown like FrisbeeThrow-v0's (IMEX ``ark3`` at rtol 3e-3: landing within
@@ -228,10 +233,13 @@ class ArmThrowEnv(gym.Env):
         self._target = np.zeros(2)
         self._tor = np.zeros(18)
         self._buf = np.zeros((6, 3))
-        from frisbee_gym.arm.params import grip_axes
-
-        self._grip_normal = np.array(grip_axes())[:, 2]
-        self._flight = None
+        self._grip = np.ascontiguousarray(grip_axes(), dtype=float)
+        self._grip_normal = self._grip[:, 2].copy()
+        self._stance_cs = (math.cos(math.radians(self.stance_deg)), math.sin(math.radians(self.stance_deg)))
+        self._flight = SingleFlight(model=model, t_end=self.flight_t_end, **FLIGHT_INTEGRATOR)
+        self._y13 = np.empty(13)
+        self._summ = np.empty(N_SUMMARY)
+        self._ref0 = self.reference(self.t0)
         self._reward_keys = self.reward_keys()
         self._parts0 = dict.fromkeys(self._reward_keys, 0.0)
         self._obs32 = np.zeros(N_OBS, dtype=np.float32)  # the jitted step writes the observation here
@@ -263,7 +271,7 @@ class ArmThrowEnv(gym.Env):
     # --- gym API ---------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
-        ref = self.reference(self.t0)
+        ref = self._ref0
         q = ref[:, 0] + self.np_random.uniform(-self.start_noise, self.start_noise, 6)
         u = ref[:, 1] + self.np_random.uniform(-self.start_rate_noise, self.start_rate_noise, 6)
         if self.reward_mode == "target":
@@ -275,8 +283,7 @@ class ArmThrowEnv(gym.Env):
         self._y = np.concatenate([q, u, [0.0]])
         self._t = self.t0
         self._steps = 0
-        self._flight = None
-        self._par = self._pack()
+        self._par[P_TAIL:P_TAIL + 2] = self._obs_tail()
         return self._obs(), {"t": self._t}
 
     def reward_keys(self) -> tuple[str, ...]:
@@ -333,36 +340,35 @@ class ArmThrowEnv(gym.Env):
         return obs, float(reward), True, False, info
 
     def _release(self, parts: dict[str, float]) -> dict[str, Any]:
-        from frisbee_gym.physics import simulate_batch
-
-        tor = self._torso(self._t)
-        hand = hand_state(self._y[:6], self._y[6:12], tor)
+        p = self.torso
+        cs, ss = self._stance_cs
+        code = release_state(self._y, self._t, DISC_PARAMS, p.x, p.c, p.n, self._grip, cs, ss, MASS_DISC, IA_DISC,
+                             ID_DISC, self._y13, self._summ)
         info: dict[str, Any] = {"released": True, "release_t": self._t}
-        try:
-            y13, summ = hand_to_flight(hand, stance_deg=self.stance_deg)
-            if self.release_alpha_range is not None:
-                lo, hi = self.release_alpha_range
-                if not lo <= summ.alpha <= hi:
-                    raise ValueError(f"release alpha {summ.alpha:.1f} deg outside [{lo:g}, {hi:g}] deg")
-            res = simulate_batch(y13[None], model=self.model, t_end=self.flight_t_end, **FLIGHT_INTEGRATOR)
-            landing = np.asarray(res.landing_position[0], dtype=float)
-            if not (res.landed[0] and np.all(np.isfinite(landing))):
-                raise ValueError("the flight did not land")
-        except (ValueError, FloatingPointError) as err:
+        failure = _RELEASE_FAILURES.get(code)
+        summ = self._summ
+        if failure is None and self.release_alpha_range is not None:
+            lo, hi = self.release_alpha_range
+            if not lo <= summ[5] <= hi:
+                failure = f"release: release alpha {summ[5]:.1f} deg outside [{lo:g}, {hi:g}] deg"
+        if failure is None:
+            land = self._flight.fly(self._y13)
+            if not (land.landed and math.isfinite(land.x) and math.isfinite(land.y)):
+                failure = "release: the flight did not land"
+        if failure is not None:
             parts["reward_fail"] = -self.fail_penalty
-            info["failure"] = f"release: {err}"
+            info["failure"] = failure
             return info
-        self._flight = res
-        info.update({f"release_{k}": v for k, v in summ.as_dict().items()})
-        info.update(landing_x=float(landing[0]), landing_y=float(landing[1]),
-                    flight_time=float(res.flight_time_s[0]))
+        for k, x in zip(_RELEASE_KEYS, summ.tolist(), strict=True):
+            info[k] = x
+        info.update(landing_x=land.x, landing_y=land.y, flight_time=land.flight_time)
         if self.reward_mode == "target":
-            miss = float(math.hypot(landing[0] - self._target[0], landing[1] - self._target[1]))
+            miss = float(math.hypot(land.x - self._target[0], land.y - self._target[1]))
             parts["reward_miss"] = -self.miss_weight * miss
             parts["reward_hit"] = self.hit_bonus if miss <= self.hit_radius else 0.0
             info.update(target_x=float(self._target[0]), target_y=float(self._target[1]), miss_distance=miss)
         else:
-            parts["reward_distance"] = float(landing[0])
+            parts["reward_distance"] = land.x
         return info
 
     def render(self) -> np.ndarray | None:
