@@ -67,14 +67,19 @@ class ArmHandcrafted:
         self.last_torque = np.zeros(6)
         self.last_unclipped = np.zeros(6)
 
-    def torque(self, t: float, q: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """Joint torques (N m) of the computed-torque law at time t (reference at the step's middle)."""
+    def demand(self, t: float, q: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The computed-torque law's joint accelerations at time t, and the torso inputs they go with."""
         base = self.env
         tm = t + 0.5 * base.dt
         ref = base.reference(tm)
         qd = ref[:, 0] - ref[:, 1] * 0.5 * base.dt  # the reference at t, to first order
         acc = ref[:, 2] + self.kp * (qd - q) + self.kd * (ref[:, 1] - u)
-        return inverse_dynamics(q, u, acc, base._torso(tm).copy())
+        return acc, base._torso(tm).copy()
+
+    def torque(self, t: float, q: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Joint torques (N m) of the computed-torque law at time t (reference at the step's middle)."""
+        acc, tor = self.demand(t, q, u)
+        return inverse_dynamics(q, u, acc, tor, self.env.setup.dp)
 
     def predict(
         self, obs: np.ndarray, state: Any = None, episode_start: Any = None, deterministic: bool = True
@@ -97,18 +102,27 @@ class ArmHandcrafted:
         return (actions[0] if single else actions), None
 
 
-def report(seed: int = 0) -> dict[str, Any]:
-    """Run the hand-crafted throw once and collect what Sec. 4.4 reports (torques, power, work, release)."""
+def report(seed: int = 0, arm_model: str = "measured-release") -> dict[str, Any]:
+    """Run the hand-crafted throw once and collect what Sec. 4.4 reports (torques, power, work, release).
+
+    ``*_massless_disc`` entries are the thesis's own accounting (App. C ``throw10.al`` enters the hand
+    with ``MASS_HAND = 0.46`` kg, the disc's 0.175 kg left out): the torques that the same joint
+    accelerations need by inverse dynamics with a massless disc, their power and work.
+    """
     import gymnasium as gym
 
     import frisbee_gym  # noqa: F401
     from frisbee_gym.arm.model import joint_rates
 
-    env = gym.make("ArmThrow-v0")
+    env = gym.make("ArmThrow-v0", arm_model=arm_model)
     base = env.unwrapped
     pol = ArmHandcrafted(env)
     obs, _ = env.reset(seed=seed)
     ts, taus, powers, clipped = [], [], [], 0
+    taus0, powers0 = [], []
+    dp0 = np.array(base.setup.dp)
+    dp0[0] = 0.0
+    dp0[4:] = 0.0  # no mass, no inertia: App. C's hand without the disc
     info: dict[str, Any] = {}
     for _ in range(base.max_steps + 1):
         a, _ = pol.predict(obs)
@@ -117,14 +131,22 @@ def report(seed: int = 0) -> dict[str, Any]:
             clipped += int(np.any(np.abs(pol.last_unclipped) > base.torque_limits))
             ts.append(base._t)
             taus.append(tau)
-            powers.append(tau * joint_rates(base._y[:6], base._y[6:12]))
+            rates = joint_rates(base._y[:6], base._y[6:12])
+            powers.append(tau * rates)
+            acc, tor = pol.demand(base._t, base._y[:6], base._y[6:12])
+            taus0.append(inverse_dynamics(base._y[:6], base._y[6:12], acc, tor, dp0))
+            powers0.append(taus0[-1] * rates)
         obs, r, term, trunc, info = env.step(a)
         if term or trunc:
             break
     taus_a = np.array(taus)
     pw = np.array(powers)
+    t0_a = np.array(taus0)
+    pw0 = np.array(powers0)
     k = int(np.argmax(pw[:, 0]))
     return dict(
+        peak_torque_massless_disc=t0_a[np.argmax(np.abs(t0_a), axis=0), range(6)],
+        work_massless_disc=float(pw0.sum() * base.dt), power_at_release_massless_disc=pw0[-1],
         info=info, reward=r, t=np.array(ts), tau=taus_a, power=pw, steps_clipped=clipped,
         peak_torque=taus_a[np.argmax(np.abs(taus_a), axis=0), range(6)],
         torque_at_release=taus_a[-1], power_at_release=pw[-1],
@@ -154,14 +176,19 @@ def plot(rep: dict[str, Any], path: str) -> None:
 
 
 def main() -> None:
-    """``python -m agents.arm [PLOT.png]``: the hand-crafted throw against the thesis's Sec. 4.4 numbers."""
-    import sys
+    """``python -m agents.arm [PLOT.png] [--arm-model NAME]``: the hand-crafted throw against Sec. 4.4."""
+    import argparse
 
     from frisbee_gym.arm import kinematics as K
+    from frisbee_gym.arm.variants import ARM_MODELS
 
-    rep = report()
-    if len(sys.argv) > 1:
-        plot(rep, sys.argv[1])
+    ap = argparse.ArgumentParser(description=main.__doc__)
+    ap.add_argument("plot", nargs="?", default=None)
+    ap.add_argument("--arm-model", default="measured-release", choices=sorted(ARM_MODELS))
+    args = ap.parse_args()
+    rep = report(arm_model=args.arm_model)
+    if args.plot:
+        plot(rep, args.plot)
     i = rep["info"]
     rows = [
         ("release speed (m/s)", i["release_speed"], "12.7 +- 0.92"),
@@ -170,23 +197,28 @@ def main() -> None:
         ("pitch / roll (deg)", f"{i['release_pitch']:.1f} / {i['release_roll']:.1f}", "-"),
         ("release height (m)", i["release_height"], "-"),
         ("wobble rate (rad/s)", i["release_wobble"], "-"),
+        ("spin parameter S = r w / v", 0.5 * 0.2694 * i["release_spin"] / i["release_speed"], "0.49"),
         ("disc KE total (J)", i["release_kinetic_energy"], f"{K.DISC_KE}"),
         ("  translational / rotational (J)", f"{i['release_kinetic_energy_translational']:.2f} / "
          f"{i['release_kinetic_energy_rotational']:.2f}", "14.3 / 2.5"),
         ("joint work at release (J)", i["work"], "35 (also 34)"),
+        ("  same, disc massless (App. C)", rep["work_massless_disc"], "35 (also 34)"),
         ("distance downrange (m)", i["landing_x"], "-"),
     ]
     names = ("horiz. adduction", "adduction", "ext. rotation", "elbow flexion", "pronation", "wrist flexion")
+    print(f"arm model: {args.arm_model}")
     print(f"{'quantity':34s} {'hand-crafted':>14s}   thesis (Sec. 4.4)")
     for name, val, ref in rows:
         v = f"{val:14.2f}" if isinstance(val, float) else f"{val:>14s}"
         print(f"{name:34s} {v}   {ref}")
     thesis_peak = {"horiz. adduction": "34", "adduction": "36", "ext. rotation": "-12", "wrist flexion": "1",
                    "elbow flexion": "+12 at release"}
-    print(f"\n{'joint':18s} {'peak torque':>12s} {'at release':>11s} {'power@rel':>10s} {'work':>7s}  thesis")
+    print(f"\n{'joint':18s} {'peak torque':>12s} {'(massless)':>10s} {'at release':>11s} {'power@rel':>10s} "
+          f"{'work':>7s}  thesis")
     for k, n in enumerate(names):
-        print(f"{n:18s} {rep['peak_torque'][k]:12.1f} {rep['torque_at_release'][k]:11.1f} "
-              f"{rep['power_at_release'][k]:10.1f} {rep['work_per_joint'][k]:7.2f}  {thesis_peak.get(n, '-')}")
+        print(f"{n:18s} {rep['peak_torque'][k]:12.1f} {rep['peak_torque_massless_disc'][k]:10.1f} "
+              f"{rep['torque_at_release'][k]:11.1f} {rep['power_at_release'][k]:10.1f} "
+              f"{rep['work_per_joint'][k]:7.2f}  {thesis_peak.get(n, '-')}")
     p, t = rep["peak_hadd_power"]
     print(f"\npeak horizontal-adduction power {p:.0f} W at t = {t:+.3f} s (thesis: 312 W at -0.04 s, 115 W "
           f"at release); steps with a clipped torque: {rep['steps_clipped']}")

@@ -157,25 +157,30 @@ def test_prepared_single_flight_is_simulate_batch_bit_for_bit():
 
 
 def test_compiled_release_from_the_arm_state_is_hand_to_flight():
-    """The env's one-call release (kinematics + conversion) equals hand_state -> hand_to_flight."""
-    from frisbee_gym.arm.kinematics import joint_profile, torso_profile
-    from frisbee_gym.arm.model import DISC_PARAMS, hand_state, torso_vector
+    """The env's one-call release (kinematics + conversion + pivot) equals hand_state -> hand_to_flight."""
+    from frisbee_gym.arm.kinematics import joint_profile
+    from frisbee_gym.arm.model import hand_state, torso_vector
     from frisbee_gym.arm.release import N_SUMMARY, SUMMARY_FIELDS
     from frisbee_gym.arm.step import release_state as arm_release
+    from frisbee_gym.arm.variants import arm_setup
 
-    prof = torso_profile()
     ref = joint_profile()
-    grip = np.ascontiguousarray(P.grip_axes())
     rng = np.random.default_rng(3)
-    for t in (-0.3, -0.1, 0.0):
-        y = np.concatenate([ref(t)[:, 0] + rng.normal(0, 0.05, 6), ref(t)[:, 1] + rng.normal(0, 0.5, 6), [0.0]])
-        st = math.radians(P.STANCE_DEG)
-        y13 = np.empty(13)
-        summ = np.empty(N_SUMMARY)
-        code = arm_release(y, t, DISC_PARAMS, prof.x, prof.c, prof.n, grip, math.cos(st), math.sin(st),
-                           P.MASS_DISC, P.IA_DISC, P.ID_DISC, y13, summ)
-        assert code == 0
-        y_ref, s_ref = hand_to_flight(hand_state(y[:6], y[6:12], torso_vector(t, prof)), stance_deg=P.STANCE_DEG)
-        assert np.allclose(y13, y_ref, rtol=0, atol=1e-12)
-        for k, v in zip(SUMMARY_FIELDS, summ, strict=True):
-            assert v == pytest.approx(getattr(s_ref, k), abs=1e-10)
+    for name in ("rigid-grip", "measured-release"):
+        st = arm_setup(name)
+        prof = st.torso
+        brake = st.model.pivot_brake
+        for t in (-0.3, -0.1, 0.0):
+            y = np.concatenate([ref(t)[:, 0] + rng.normal(0, 0.05, 6), ref(t)[:, 1] + rng.normal(0, 0.5, 6), [0.0]])
+            a = math.radians(st.stance_deg)
+            y13 = np.empty(13)
+            summ = np.empty(N_SUMMARY)
+            code = arm_release(y, t, st.dp, prof.x, prof.c, prof.n, st.grip, math.cos(a), math.sin(a),
+                               P.MASS_DISC, P.IA_DISC, P.ID_DISC, st.r_gc, brake, y13, summ)
+            assert code == 0
+            hand = hand_state(y[:6], y[6:12], torso_vector(t, prof), st.dp)
+            y_ref, s_ref = hand_to_flight(hand, stance_deg=st.stance_deg, grip=st.grip, grip_to_centre=st.r_gc,
+                                          pivot_brake=brake)
+            assert np.allclose(y13, y_ref, rtol=0, atol=1e-12)
+            for k, v in zip(SUMMARY_FIELDS, summ, strict=True):
+                assert v == pytest.approx(getattr(s_ref, k), abs=1e-10)

@@ -157,7 +157,7 @@ def profile_eval(t, x, c, n, out):
 
 
 def torso_profile(
-    ij_height: float = 1.40, torso_speed: float = 1.0, start_rate_fraction: float = 0.7
+    ij_height: float = 1.40, torso_speed: float = 1.0, start_rate_fraction: float = 0.7, direction_deg: float = 0.0
 ) -> Profile:
     """The specified torso motion: channels phi1, phi2, phi3 (rad) and the IJ position x, y, z (m).
 
@@ -167,18 +167,25 @@ def torso_profile(
         start_rate_fraction: phi2 and phi3 rates at ``t_a`` as a fraction of their peak rates (the text
             says the torso flexes and bends "steadily" through all phases; 0.7 puts both start angles
             inside the table's range: phi2 0.9 deg, phi3 -13.2 deg).
+        direction_deg: direction of the IJ's path in the thesis's N frame, anticlockwise from x_N (deg).
+            0 is the original choice (along x_N); :mod:`frisbee_gym.arm.variants` points it at the target.
     """
     for name, v in (("ij_height", ij_height), ("torso_speed", torso_speed)):
         if not math.isfinite(v) or v < 0:
             raise ValueError(f"{name} must be finite and >= 0, got {v!r}")
+    if not math.isfinite(direction_deg):
+        raise ValueError(f"direction_deg must be finite, got {direction_deg!r}")
     t_a = acceleration_start()
     polys = [_torso_channel("phi1", t_a, 0.0)]
     polys += [_torso_channel(n, t_a, start_rate_fraction) for n in ("phi2", "phi3")]
     vx = CubicHermiteSpline([t_a, 0.0, 0.3], [0.0, torso_speed, 0.0], [0.0, 0.0, 0.0]).antiderivative()
     vx.c[-1, :] -= float(vx(0.0))
-    polys.append(vx)
-    for z in (0.0, ij_height):
-        polys.append(PPoly(np.array([[z]]), np.array([t_a, 0.3])))
+    if direction_deg == 0.0:
+        polys += [vx, PPoly(np.array([[0.0]]), np.array([t_a, 0.3]))]
+    else:
+        for f in (math.cos(math.radians(direction_deg)), math.sin(math.radians(direction_deg))):
+            polys.append(PPoly(vx.c * f, vx.x))
+    polys.append(PPoly(np.array([[ij_height]]), np.array([t_a, 0.3])))
     return Profile.from_ppolys(polys)
 
 

@@ -108,12 +108,67 @@ def quat_from_matrix(R, q):
     q[3] = z / nq
 
 
+@njit(cache=True, nogil=True, inline="always")
+def pivot_release(v, w, n, r, brake, disc_mass, Ia):
+    """The disc pivoting out of the fingers at release: ``v``, ``w`` (3,) are updated in place.
+
+    The fingers hold the rim at the grip point G, ``r`` = G -> disc centre (3,) in world axes, in the
+    disc plane (normal ``n``). Rigidly gripped, the disc moves with the hand. At release the grip stops
+    transmitting a moment and, for the last instant, holds the rim as a pin while the hand is braked
+    (Sec. 4.5: the elbow's negative power decelerates the forearm): the rim point G loses ``dv`` of its
+    velocity along ``e``, the direction in which the spin carries the disc centre relative to G
+    (``e = sign(w_n) t``, ``t = n x r / R``: in the disc plane, across r). The pin's impulse acts at G
+    along e, so it changes only the spin w_n and the centre's velocity along e; the disc's angular
+    momentum about G is conserved (Goldstein Ch. 5; the standard sudden-pin problem):
+
+        Ia w_n' + m (r x v_C') . n = Ia w_n + m (r x v_C) . n,   v_C' = v_G' + w' x r,   v_G' = v_G - dv e
+
+    which gives, with ``I_G = Ia + m R^2`` (R = |r|):
+
+        w_n' = w_n + m R dv (e . t) / I_G,        v_C' = v_C - dv e + (w_n' - w_n) R t.
+
+    The spin grows in whichever sense the hand gave it (e . t = sign(w_n)); the wobble components of w
+    are unchanged. No spin (w_n = 0): no pivot. ``dv = brake * max(0, v_G . e)``: ``brake`` is the
+    fraction of G's velocity along e that the fingers lose (0: rigid grip, nothing changes; 1: G stops
+    along e). The energy the pin takes is ``J (v_G . e + v_G' . e) / 2`` with the impulse
+    ``J = m_G dv``, ``m_G = m Ia / I_G`` (tests/test_arm_variants.py checks both).
+    """
+    if brake == 0.0:
+        return
+    R2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+    wn = w[0] * n[0] + w[1] * n[1] + w[2] * n[2]
+    if wn == 0.0 or R2 == 0.0:
+        return
+    R = math.sqrt(R2)
+    tx = (n[1] * r[2] - n[2] * r[1]) / R
+    ty = (n[2] * r[0] - n[0] * r[2]) / R
+    tz = (n[0] * r[1] - n[1] * r[0]) / R
+    sg = 1.0 if wn > 0.0 else -1.0
+    ex = sg * tx  # e = sign(w_n) t: where the spin carries the centre relative to G
+    ey = sg * ty
+    ez = sg * tz
+    # G's velocity: v_G = v_C - w x r
+    vgx = v[0] - (w[1] * r[2] - w[2] * r[1])
+    vgy = v[1] - (w[2] * r[0] - w[0] * r[2])
+    vgz = v[2] - (w[0] * r[1] - w[1] * r[0])
+    dv = brake * max(0.0, vgx * ex + vgy * ey + vgz * ez)
+    dw = disc_mass * R * dv * (ex * tx + ey * ty + ez * tz) / (Ia + disc_mass * R2)
+    v[0] += -dv * ex + dw * R * tx
+    v[1] += -dv * ey + dw * R * ty
+    v[2] += -dv * ez + dw * R * tz
+    w[0] += dw * n[0]
+    w[1] += dw * n[1]
+    w[2] += dw * n[2]
+
+
 @njit(cache=True, nogil=True)
-def disc_release(pos, vel, R_hand, omega, grip, cs, ss, disc_mass, Ia, Id, y13, summ):
+def disc_release(pos, vel, R_hand, omega, grip, cs, ss, disc_mass, Ia, Id, r_gc, brake, y13, summ):
     """The disc's public 13-state ``y13`` and its summary ``summ`` (N_SUMMARY,) from the hand's state.
 
     ``pos``, ``vel``, ``omega`` (3,) and ``R_hand`` (3, 3) in the thesis N frame (x_N, y left, z up);
-    ``grip`` (3, 3) the disc axes (d1, d2, n) in hand axes; ``(cs, ss)`` = cos, sin of the stance angle.
+    ``grip`` (3, 3) the disc axes (d1, d2, n) in hand axes; ``(cs, ss)`` = cos, sin of the stance angle;
+    ``r_gc`` (3,) grip point -> disc centre in hand axes and ``brake`` the pivot's (:func:`pivot_release`;
+    ``brake = 0`` is the rigid grip).
     Closed form: with ``Rs`` the stance turn, the disc's axes in world are ``D = Rs R_hand grip``, and
     D's columns are exactly the public state's body axes (x = the thesis's d1, y = n x d1 = -d2, z = the
     top normal n = -c3; :mod:`frisbee_gym.physics.frames`), so the quaternion is D's. Returns 0, or
@@ -148,6 +203,15 @@ def disc_release(pos, vel, R_hand, omega, grip, cs, ss, disc_mass, Ia, Id, y13, 
         D[0, j] = cs * a0 - ss * a1
         D[1, j] = ss * a0 + cs * a1
         D[2, j] = a2
+    if brake != 0.0:
+        rw = np.empty(3)
+        for i in range(3):
+            rw[i] = R_hand[i, 0] * r_gc[0] + R_hand[i, 1] * r_gc[1] + R_hand[i, 2] * r_gc[2]
+        rx = cs * rw[0] - ss * rw[1]
+        ry = ss * rw[0] + cs * rw[1]
+        rw[0] = rx
+        rw[1] = ry
+        pivot_release(v, w, D[:, 2], rw, brake, disc_mass, Ia)
     y13[0] = 0.0
     y13[1] = 0.0
     y13[2] = p[2]
@@ -206,12 +270,15 @@ def summary_from_vector(summ: np.ndarray) -> ReleaseSummary:
 
 
 def hand_to_flight(hand: HandState, *, stance_deg: float = 0.0, grip: np.ndarray | None = None,
-                   disc_mass: float = 0.175, Ia: float = 0.002352,
-                   Id: float = 0.001219) -> tuple[np.ndarray, ReleaseSummary]:
+                   disc_mass: float = 0.175, Ia: float = 0.002352, Id: float = 0.001219,
+                   grip_to_centre: np.ndarray | None = None,
+                   pivot_brake: float = 0.0) -> tuple[np.ndarray, ReleaseSummary]:
     """The flight core's 13-state (public frame) of the disc released from ``hand``, and a summary.
 
-    The numbers are :func:`disc_release`'s (compiled, closed form). Raises ValueError for a release below
-    the ground, a non-finite hand state or stance.
+    The numbers are :func:`disc_release`'s (compiled, closed form). ``pivot_brake`` > 0 lets the disc pivot
+    out of the fingers (:func:`pivot_release`) about the grip point, ``grip_to_centre`` (3,) hand axes
+    from the grip point to the disc centre (needed then). Raises ValueError for a release below the
+    ground, a non-finite hand state or stance, or a pivot brake outside [0, 1].
     """
     from frisbee_gym.arm.params import grip_axes
 
@@ -224,11 +291,17 @@ def hand_to_flight(hand: HandState, *, stance_deg: float = 0.0, grip: np.ndarray
         if not np.all(np.isfinite(a)):
             raise ValueError(f"hand {name} is not finite: {a}")
         arrays[name] = a
+    if not 0.0 <= pivot_brake <= 1.0:
+        raise ValueError(f"pivot_brake must lie in [0, 1], got {pivot_brake!r}")
+    if pivot_brake > 0.0 and grip_to_centre is None:
+        raise ValueError("pivot_brake > 0 needs grip_to_centre (grip point -> disc centre, hand axes)")
+    r_gc = np.zeros(3) if grip_to_centre is None else np.ascontiguousarray(grip_to_centre, dtype=float)
     y13 = np.empty(13)
     summ = np.empty(N_SUMMARY)
     rad = math.radians(stance_deg)
     code = disc_release(arrays["position"], arrays["velocity"], arrays["R"], arrays["omega"], A, math.cos(rad),
-                        math.sin(rad), float(disc_mass), float(Ia), float(Id), y13, summ)
+                        math.sin(rad), float(disc_mass), float(Ia), float(Id), r_gc, float(pivot_brake), y13,
+                        summ)
     if code == 2:
         raise ValueError(f"release below the ground (z = {arrays['position'][2]:.3f} m)")
     return y13, summary_from_vector(summ)

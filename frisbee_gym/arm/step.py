@@ -187,7 +187,7 @@ def control_step(a, y, t, t_new, n_sub, par, dp, px, pc, pn, out):
 
 
 @njit(cache=True, nogil=True)
-def release_state(y, t, dp, px, pc, pn, grip, cs, ss, disc_mass, Ia, Id, y13, summ):
+def release_state(y, t, dp, px, pc, pn, grip, cs, ss, disc_mass, Ia, Id, r_gc, brake, y13, summ):
     """The disc released from the arm state ``y`` at time ``t``: its public 13-state and summary.
 
     The hand's kinematics (generated code) then :func:`frisbee_gym.arm.release.disc_release`; returns its
@@ -200,4 +200,4 @@ def release_state(y, t, dp, px, pc, pn, grip, cs, ss, disc_mass, Ia, Id, y13, su
     R = np.empty((3, 3))
     w = np.empty(3)
     gen.eval_kin(y[0:6], y[6:12], tor, dp, pos, v, R, w)
-    return disc_release(pos[9], v, R, w, grip, cs, ss, disc_mass, Ia, Id, y13, summ)
+    return disc_release(pos[9], v, R, w, grip, cs, ss, disc_mass, Ia, Id, r_gc, brake, y13, summ)

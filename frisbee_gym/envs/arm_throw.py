@@ -14,9 +14,9 @@ import numpy as np
 from gymnasium import spaces
 
 from frisbee_gym.arm.flight import SingleFlight
-from frisbee_gym.arm.kinematics import acceleration_start, joint_profile, torso_profile, torso_state
-from frisbee_gym.arm.model import DISC_PARAMS, hand_state
-from frisbee_gym.arm.params import IA_DISC, ID_DISC, MASS_DISC, STANCE_DEG, grip_axes
+from frisbee_gym.arm.kinematics import acceleration_start, joint_profile, torso_state
+from frisbee_gym.arm.model import hand_state
+from frisbee_gym.arm.params import IA_DISC, ID_DISC, MASS_DISC
 from frisbee_gym.arm.release import N_SUMMARY, SUMMARY_FIELDS
 from frisbee_gym.arm.step import (
     FAIL_HYPEREXTENSION,
@@ -30,6 +30,7 @@ from frisbee_gym.arm.step import (
     pack_params,
     release_state,
 )
+from frisbee_gym.arm.variants import ArmModel, arm_setup
 
 DEG = math.pi / 180.0
 # Per-joint torque limits, N m: the thesis's peaks (Sec. 4.4.3: 34 horizontal adduction, 36 adduction,
@@ -122,13 +123,16 @@ class ArmThrowEnv(gym.Env):
     start_rate_noise=0.05, effort_weight=1.0, limit_weight=50.0, fail_penalty=10.0,
     hyperextension_deg=5.0, range_tolerance_deg=20.0, reward="distance", target_x_range=(15, 45),
     target_y_range=(-8, 8), miss_weight=1.0, hit_radius=2.0, hit_bonus=10.0, model="potts-crowther",
-    torso_speed=1.0, ij_height=1.40, flight_t_end=15.0, stance_deg=62.35, release_alpha_range_deg=None)``.
+    flight_t_end=15.0, release_alpha_range_deg=None, arm_model="measured-release")``.
     ``release_alpha_range_deg`` = (low, high), e.g. (-10, 30), the P&C tables' measured range: a release
     outside it fails instead of flying. Off by default; agents trained without it release at -40 to
     -63 deg, where the tables are held at their end values (CD = 0.15 below -10 deg), see docs/arm.md.
-    ``stance_deg`` turns the
-    thrower about the vertical (anticlockwise from above) from the thesis's N frame: with the default the
-    measured release (Table 4-3) flies downrange (see ``docs/arm.md``).
+    ``arm_model``: a name in :data:`frisbee_gym.arm.variants.ARM_MODELS` or an
+    :class:`~frisbee_gym.arm.variants.ArmModel`: where the disc sits in the hand, the trunk's translation
+    (direction, speed, IJ height) and the disc pivoting out of the fingers at release. The default,
+    ``"measured-release"``, reproduces the thesis's measured release speed and spin from Table 4-3's
+    joint motion; ``"rigid-grip"`` is the first model (docs/arm.md). Each model's grip tilt and stance are
+    calibrated so that the measured release flies downrange, level, at alpha 7.5 deg.
 
     The arm is integrated with classical RK4, ``n_substeps`` steps per control step of ``dt`` (default one
     5 ms step: the hand-crafted throw's release speed, spin and distance agree with 8 substeps to 3e-7).
@@ -161,11 +165,9 @@ class ArmThrowEnv(gym.Env):
         hit_radius: float = 2.0,
         hit_bonus: float = 10.0,
         model: str = "potts-crowther",
-        torso_speed: float = 1.0,
-        ij_height: float = 1.40,
         flight_t_end: float = 15.0,
-        stance_deg: float = STANCE_DEG,
         release_alpha_range_deg: tuple[float, float] | None = None,
+        arm_model: str | ArmModel = "measured-release",
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
@@ -208,9 +210,13 @@ class ArmThrowEnv(gym.Env):
         self.start_noise = float(start_noise_deg) * DEG
         self.start_rate_noise = float(start_rate_noise)
         self.model = model
-        if not math.isfinite(float(stance_deg)):
-            raise ValueError(f"stance_deg must be finite, got {stance_deg!r}")
-        self.stance_deg = float(stance_deg)
+        if not isinstance(arm_model, (str, ArmModel)):
+            raise ValueError(f"arm_model must be a name in ARM_MODELS or an ArmModel, got {arm_model!r}")
+        self.setup = arm_setup(arm_model)
+        self.stance_deg = self.setup.stance_deg
+        self._dp = self.setup.dp
+        self._r_gc = np.ascontiguousarray(self.setup.r_gc)
+        self._brake = float(self.setup.model.pivot_brake)
         self.flight_t_end = float(flight_t_end)
         self.release_alpha_range = None
         if release_alpha_range_deg is not None:
@@ -219,7 +225,7 @@ class ArmThrowEnv(gym.Env):
                 raise ValueError(f"release_alpha_range_deg must be None or (low, high) in deg, got "
                                  f"{release_alpha_range_deg!r}")
             self.release_alpha_range = (float(ar[0]), float(ar[1]))
-        self.torso = torso_profile(ij_height=ij_height, torso_speed=torso_speed)
+        self.torso = self.setup.torso
         self.reference = joint_profile()
         t_a = acceleration_start()
         self.t0 = -math.floor(-t_a / self.dt + 1e-9) * self.dt  # first grid time >= t_a, t = 0 on the grid
@@ -233,7 +239,7 @@ class ArmThrowEnv(gym.Env):
         self._target = np.zeros(2)
         self._tor = np.zeros(18)
         self._buf = np.zeros((6, 3))
-        self._grip = np.ascontiguousarray(grip_axes(), dtype=float)
+        self._grip = np.ascontiguousarray(self.setup.grip, dtype=float)
         self._grip_normal = self._grip[:, 2].copy()
         self._stance_cs = (math.cos(math.radians(self.stance_deg)), math.sin(math.radians(self.stance_deg)))
         self._flight = SingleFlight(model=model, t_end=self.flight_t_end, **FLIGHT_INTEGRATOR)
@@ -265,7 +271,7 @@ class ArmThrowEnv(gym.Env):
     def _obs(self) -> np.ndarray:
         """The observation now (non-finite entries -> 0, clipped into the box), a new float32 array."""
         p = self.torso
-        observe(self._y, self._t, self._par, DISC_PARAMS, p.x, p.c, p.n, self._obs32)
+        observe(self._y, self._t, self._par, self._dp, p.x, p.c, p.n, self._obs32)
         return self._obs32.copy()
 
     # --- gym API ---------------------------------------------------------------------------------
@@ -306,7 +312,7 @@ class ArmThrowEnv(gym.Env):
         self._t = self.t0 + self._steps * self.dt
         p = self.torso
         r_effort, r_limits, code, power = control_step(act, self._y, t, self._t, self.n_substeps, self._par,
-                                                       DISC_PARAMS, p.x, p.c, p.n, self._obs32)
+                                                       self._dp, p.x, p.c, p.n, self._obs32)
         if code == FAIL_NONE and self._steps >= self.max_steps:
             code = FAIL_T_MAX
         parts = self._parts0.copy()
@@ -342,8 +348,8 @@ class ArmThrowEnv(gym.Env):
     def _release(self, parts: dict[str, float]) -> dict[str, Any]:
         p = self.torso
         cs, ss = self._stance_cs
-        code = release_state(self._y, self._t, DISC_PARAMS, p.x, p.c, p.n, self._grip, cs, ss, MASS_DISC, IA_DISC,
-                             ID_DISC, self._y13, self._summ)
+        code = release_state(self._y, self._t, self._dp, p.x, p.c, p.n, self._grip, cs, ss, MASS_DISC, IA_DISC,
+                             ID_DISC, self._r_gc, self._brake, self._y13, self._summ)
         info: dict[str, Any] = {"released": True, "release_t": self._t}
         failure = _RELEASE_FAILURES.get(code)
         summ = self._summ
@@ -376,5 +382,5 @@ class ArmThrowEnv(gym.Env):
             return None
         from frisbee_gym.arm.draw import arm_rgb
 
-        hand = hand_state(self._y[:6], self._y[6:12], self._torso(self._t))
+        hand = hand_state(self._y[:6], self._y[6:12], self._torso(self._t), self._dp)
         return arm_rgb(hand, self._torso(self._t), t=self._t)
