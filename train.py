@@ -46,7 +46,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         "--reward",
         choices=("distance", "target"),
         default=None,
-        help=f"{FRISBEE} reward mode (default distance)",
+        help="reward mode, both envs (default distance)",
     )
     p.add_argument("--wind", choices=("none", "random"), default="none", help=f"{FRISBEE} wind (default none)")
     p.add_argument("--n-envs", type=int, default=None, help="parallel envs for training (default: tuned)")
@@ -71,8 +71,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
             f"--algo oracle is defined only for {FRISBEE}: the oracle searches release conditions over the "
             f"batched flight simulator, and {ARM} has no such batched search"
         )
-    if env == ARM and (args.reward is not None or args.wind != "none"):
-        p.error(f"--reward and --wind apply to {FRISBEE} only")
+    if env == ARM and args.wind != "none":
+        p.error(f"--wind applies to {FRISBEE} only")
     extra = {}
     if args.env_kwargs is not None:
         try:
@@ -87,6 +87,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 
 def env_kwargs(args: argparse.Namespace) -> dict[str, Any]:
     kw: dict[str, Any] = {}
+    if args.env == ARM and args.reward is not None:
+        kw["reward"] = args.reward
     if args.env == FRISBEE:
         kw["reward"] = args.reward or "distance"
         if args.wind == "random":

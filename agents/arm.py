@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from frisbee_gym.arm.control import KD, KP, ComputedTorque
 from frisbee_gym.arm.model import inverse_dynamics
 
 # SB3 settings for ``train.py --env ArmThrow-v0`` (looked up by agents.sb3.hyperparameters). Episodes are
@@ -58,28 +59,24 @@ class ArmHandcrafted:
         release_time: release at the first step whose start time is >= this (s).
     """
 
-    def __init__(self, env: Any, kp: float = 900.0, kd: float = 60.0, release_time: float = 0.0) -> None:
+    def __init__(self, env: Any, kp: float = KP, kd: float = KD, release_time: float = 0.0) -> None:
         base = env.unwrapped
         self.env = base
         self.kp = float(kp)
         self.kd = float(kd)
         self.release_time = float(release_time)
+        self.law = ComputedTorque(reference=base.reference, torso=base.torso, dp=base.setup.dp, dt=base.dt,
+                                  kp=self.kp, kd=self.kd)
         self.last_torque = np.zeros(6)
         self.last_unclipped = np.zeros(6)
 
     def demand(self, t: float, q: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The computed-torque law's joint accelerations at time t, and the torso inputs they go with."""
-        base = self.env
-        tm = t + 0.5 * base.dt
-        ref = base.reference(tm)
-        qd = ref[:, 0] - ref[:, 1] * 0.5 * base.dt  # the reference at t, to first order
-        acc = ref[:, 2] + self.kp * (qd - q) + self.kd * (ref[:, 1] - u)
-        return acc, base._torso(tm).copy()
+        return self.law.demand(t, q, u)
 
     def torque(self, t: float, q: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Joint torques (N m) of the computed-torque law at time t (reference at the step's middle)."""
-        acc, tor = self.demand(t, q, u)
-        return inverse_dynamics(q, u, acc, tor, self.env.setup.dp)
+        return self.law.torque(t, q, u)
 
     def predict(
         self, obs: np.ndarray, state: Any = None, episode_start: Any = None, deterministic: bool = True

@@ -8,6 +8,8 @@ Prints env steps/s of
 * ArmThrow-v0 whole episodes (random torques, release at t = 0: the flight to landing included);
 * ArmThrow-v0 under uniform random actions, the release channel included (what early training sees:
   half the steps release, so most steps are a reset, a release and a flight) -- issue 10's measure;
+* the same with potential-based shaping on (``shaping=True, observe_potential=True``: one flight per
+  control step and at each reset) -- issue 11's measure;
 and the ratios to the anchor, plus the cost of one evaluation of the arm's equations (mass matrix,
 forcing and the 6x6 solve) and of one 5 ms env step's integration.
 """
@@ -67,6 +69,8 @@ def main() -> None:
     e_rate = _rate(arm, args.steps, release_at_zero, "ArmThrow whole episodes")
     # drawn like Reacher's actions above (not with Box.sample, whose ~10 us would be charged to the env)
     u_rate = _rate(arm, args.steps, lambda: rng.uniform(-1.0, 1.0, 7).astype(np.float32), "ArmThrow uniform random")
+    shaped = gym.make("ArmThrow-v0", shaping=True, observe_potential=True).unwrapped
+    s_rate = _rate(shaped, args.steps, lambda: rng.uniform(-1.0, 1.0, 7).astype(np.float32), "ArmThrow shaped")
 
     q = np.radians([50.0, 33.0, 20.0, 60.0, 80.0, 5.0])
     u = np.full(6, 2.0)
@@ -90,6 +94,7 @@ def main() -> None:
     print(f"ArmThrow-v0 control steps      {c_rate:10.0f} steps/s   {c_rate / r_rate:.2f}x")
     print(f"ArmThrow-v0 whole episodes     {e_rate:10.0f} steps/s   {e_rate / r_rate:.2f}x")
     print(f"ArmThrow-v0 uniform random     {u_rate:10.0f} steps/s   {u_rate / r_rate:.2f}x")
+    print(f"  same, shaping + potential    {s_rate:10.0f} steps/s   {s_rate / r_rate:.2f}x")
     print(f"eval_mf called from Python      {t_eval_py * 1e6:8.2f} us (includes numba dispatch)")
     print(f"one 5 ms step: RK4 x {arm.n_substeps} substeps = {evals} evaluations incl. torso and 6x6 "
           f"Cholesky solve: {t_step * 1e6:.1f} us, {t_step / evals * 1e6:.2f} us per evaluation")

@@ -13,7 +13,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from frisbee_gym.arm.flight import SingleFlight
+from frisbee_gym.arm.control import ComputedTorque
+from frisbee_gym.arm.flight import Landing, SingleFlight
 from frisbee_gym.arm.kinematics import acceleration_start, joint_profile, torso_state
 from frisbee_gym.arm.model import hand_state
 from frisbee_gym.arm.params import IA_DISC, ID_DISC, MASS_DISC
@@ -31,6 +32,7 @@ from frisbee_gym.arm.step import (
     release_state,
 )
 from frisbee_gym.arm.variants import ArmModel, arm_setup
+from frisbee_gym.envs.targets import check_range, draw_target, scale_target, target_reward
 
 DEG = math.pi / 180.0
 # Per-joint torque limits, N m: the thesis's peaks (Sec. 4.4.3: 34 horizontal adduction, 36 adduction,
@@ -53,6 +55,10 @@ _OBS_HIGH = np.array(
     [2 * math.pi] * 6 + [100.0] * 6 + [1.0] + [math.pi] * 3 + [20.0] * 3 + [60.0] * 3 + [200.0] * 4 + [1.0] * 2,
     dtype=np.float32,
 )
+#: the observed potential (``observe_potential=True``): the value of releasing now, in units of 10 m (or
+#: 10 reward points in target mode), clipped to +-_POTENTIAL_HIGH
+_POTENTIAL_SCALE = 10.0
+_POTENTIAL_HIGH = 20.0
 FAIL_T_MAX = 4
 _FAILURES = {FAIL_NONFINITE: "non-finite arm state", FAIL_HYPEREXTENSION: "elbow hyperextension",
              FAIL_RANGE: "joint out of range", FAIL_T_MAX: "no release by t_max"}
@@ -78,9 +84,13 @@ class ArmThrowEnv(gym.Env):
     adduction (y), external rotation (x), elbow flexion, pronation, wrist flexion (App. C's HMAG3, HMAG2,
     HMAG1, EMAG3, EMAG1, WMAG3), held for one control step. ``a[6] > 0`` releases the disc at the start
     of the step (its torques are then unused). Out-of-range actions are clipped to [-1, 1].
+    ``action_mode="residual"``: the torques are the hand-crafted computed-torque law's
+    (:class:`frisbee_gym.arm.control.ComputedTorque`, tracking the measured throw) plus
+    ``residual_fraction * a[0:6]`` of the limits, clipped to the limits; ``a = 0`` (and ``a[6] > 0`` at
+    t = 0) is the hand-crafted throw.
 
     ## Observation Space
-    ``Box(-high, high, (28,), float32)``, values clipped into the box:
+    ``Box(-high, high, (28,), float32)`` (29 with ``observe_potential``), values clipped into the box:
 
     | idx | observation | unit |
     |-----|-------------|------|
@@ -92,7 +102,8 @@ class ArmThrowEnv(gym.Env):
     | 19-21 | disc centre velocity, thesis N axes (x_N, y left, z up) | m/s |
     | 22-24 | hand (= disc) angular velocity, N axes | rad/s |
     | 25 | disc spin, rate about the disc axis, positive clockwise from above | rad/s |
-    | 26-27 | target (x - 30) / 15, y / 8 in ``reward="target"``, else 0 | - |
+    | 26-27 | target x, y mapped to [-1, 1] on ``target_x_range``, ``target_y_range`` (target mode), else 0 | - |
+    | 28 | ``observe_potential`` only: the potential (the reward a release now would pay) / 10 | m / 10 |
 
     ## Rewards
     Per step: ``reward_effort = -effort_weight * dt * sum(a[0:6]^2)`` and
@@ -104,7 +115,15 @@ class ArmThrowEnv(gym.Env):
     hyperextension beyond ``hyperextension_deg``, or a joint beyond its range by more than
     ``range_tolerance_deg``, or, when ``release_alpha_range_deg`` is set, a release whose angle of attack
     lies outside it): ``reward_fail = -fail_penalty``. The ``reward_*`` parts in ``info`` sum to the reward
-    exactly; all are finite.
+    exactly; all are finite. ``info["hit"]`` (target mode) says whether the landing was within ``hit_radius``.
+    ``shaping=True`` adds potential-based shaping (Ng, Harada & Russell 1999):
+    ``reward_shaping = shaping_gamma * Phi(s') - Phi(s)`` with ``Phi(s)`` = the reward a release from s
+    would pay (landing x, or the miss and hit terms; ``-fail_penalty`` for a failing release: one flight
+    per control step) and ``Phi = 0`` at the end of the episode. The release step's shaping,
+    ``-Phi(s)``, cancels its own reward exactly, so with ``shaping_gamma = 1`` an episode's shaped return
+    is its plain return minus ``Phi(s_0)``, and the optimal policies are unchanged (for an agent
+    discounting with gamma, set ``shaping_gamma = gamma``). ``info["potential"]`` holds Phi of the
+    state reached when shaping or ``observe_potential`` is on.
 
     ## Starting State
     The torso profile is fixed. The joint angles and rates start at the hand-crafted reference throw's
@@ -123,7 +142,8 @@ class ArmThrowEnv(gym.Env):
     start_rate_noise=0.05, effort_weight=1.0, limit_weight=50.0, fail_penalty=10.0,
     hyperextension_deg=5.0, range_tolerance_deg=20.0, reward="distance", target_x_range=(15, 45),
     target_y_range=(-8, 8), miss_weight=1.0, hit_radius=2.0, hit_bonus=10.0, model="potts-crowther",
-    flight_t_end=15.0, release_alpha_range_deg=None, arm_model="measured-release")``.
+    flight_t_end=15.0, release_alpha_range_deg=None, arm_model="measured-release", shaping=False,
+    shaping_gamma=1.0, observe_potential=False, action_mode="torque", residual_fraction=0.25)``.
     ``release_alpha_range_deg`` = (low, high), e.g. (-10, 30), the P&C tables' measured range: a release
     outside it fails instead of flying. Off by default; agents trained without it release at -40 to
     -63 deg, where the tables are held at their end values (CD = 0.15 below -10 deg), see docs/arm.md.
@@ -168,11 +188,22 @@ class ArmThrowEnv(gym.Env):
         flight_t_end: float = 15.0,
         release_alpha_range_deg: tuple[float, float] | None = None,
         arm_model: str | ArmModel = "measured-release",
+        shaping: bool = False,
+        shaping_gamma: float = 1.0,
+        observe_potential: bool = False,
+        action_mode: str = "torque",
+        residual_fraction: float = 0.25,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         if reward not in ("distance", "target"):
             raise ValueError(f"reward must be 'distance' or 'target', got {reward!r}")
+        if action_mode not in ("torque", "residual"):
+            raise ValueError(f"action_mode must be 'torque' or 'residual', got {action_mode!r}")
+        if not (math.isfinite(float(shaping_gamma)) and 0.0 < float(shaping_gamma) <= 1.0):
+            raise ValueError(f"shaping_gamma must lie in (0, 1], got {shaping_gamma!r}")
+        if not (math.isfinite(float(residual_fraction)) and 0.0 < float(residual_fraction) <= 2.0):
+            raise ValueError(f"residual_fraction must lie in (0, 2], got {residual_fraction!r}")
         if not (0 < dt <= 0.005):
             raise ValueError(f"dt must be in (0, 0.005] s (control step <= 5 ms), got {dt!r}")
         if int(n_substeps) < 1:
@@ -197,8 +228,13 @@ class ArmThrowEnv(gym.Env):
         self.torque_limits = lim
         self.joint_ranges = rng * DEG
         self.reward_mode = reward
-        self.target_x_range = tuple(float(v) for v in target_x_range)
-        self.target_y_range = tuple(float(v) for v in target_y_range)
+        self.target_x_range = check_range("target_x_range", target_x_range)
+        self.target_y_range = check_range("target_y_range", target_y_range)
+        self.shaping = bool(shaping)
+        self.shaping_gamma = float(shaping_gamma)
+        self.observe_potential = bool(observe_potential)
+        self.action_mode = action_mode
+        self.residual_fraction = float(residual_fraction)
         self.miss_weight = float(miss_weight)
         self.hit_radius = float(hit_radius)
         self.hit_bonus = float(hit_bonus)
@@ -232,7 +268,8 @@ class ArmThrowEnv(gym.Env):
         self.t_max = float(t_max)
         self.max_steps = int(round((self.t_max - self.t0) / self.dt))
         self.action_space = spaces.Box(-1.0, 1.0, (7,), np.float32)
-        self.observation_space = spaces.Box(-_OBS_HIGH, _OBS_HIGH, dtype=np.float32)
+        high = np.concatenate([_OBS_HIGH, [_POTENTIAL_HIGH]]) if self.observe_potential else _OBS_HIGH
+        self.observation_space = spaces.Box(-high.astype(np.float32), high.astype(np.float32), dtype=np.float32)
         self._y = np.zeros(13)
         self._t = self.t0
         self._steps = 0
@@ -248,7 +285,12 @@ class ArmThrowEnv(gym.Env):
         self._ref0 = self.reference(self.t0)
         self._reward_keys = self.reward_keys()
         self._parts0 = dict.fromkeys(self._reward_keys, 0.0)
-        self._obs32 = np.zeros(N_OBS, dtype=np.float32)  # the jitted step writes the observation here
+        # the jitted step writes the first N_OBS entries; the potential (if observed) is the last
+        self._obs_full = np.zeros(N_OBS + int(self.observe_potential), dtype=np.float32)
+        self._obs32 = self._obs_full[:N_OBS]
+        self._phi = 0.0  # the potential of the current state (0 unless shaping or observed)
+        self._need_phi = self.shaping or self.observe_potential
+        self._law = ComputedTorque(reference=self.reference, torso=self.torso, dp=self._dp, dt=self.dt)
         self._act = np.zeros(7)
         self._par = self._pack()
 
@@ -260,7 +302,7 @@ class ArmThrowEnv(gym.Env):
 
     def _obs_tail(self) -> tuple[float, float]:
         if self.reward_mode == "target":
-            return (self._target[0] - 30.0) / 15.0, self._target[1] / 8.0
+            return scale_target(self._target, self.target_x_range, self.target_y_range)
         return 0.0, 0.0
 
     # --- helpers ---------------------------------------------------------------------------------
@@ -272,7 +314,49 @@ class ArmThrowEnv(gym.Env):
         """The observation now (non-finite entries -> 0, clipped into the box), a new float32 array."""
         p = self.torso
         observe(self._y, self._t, self._par, self._dp, p.x, p.c, p.n, self._obs32)
-        return self._obs32.copy()
+        return self._finish_obs()
+
+    def _finish_obs(self) -> np.ndarray:
+        if self.observe_potential:
+            self._obs_full[N_OBS] = min(max(self._phi / _POTENTIAL_SCALE, -_POTENTIAL_HIGH), _POTENTIAL_HIGH)
+        return self._obs_full.copy()
+
+    def _fly_now(self) -> tuple[str | None, Landing | None]:
+        """Release from the current state (into ``_y13``, ``_summ``) and fly it: (failure or None, landing)."""
+        p = self.torso
+        cs, ss = self._stance_cs
+        code = release_state(self._y, self._t, self._dp, p.x, p.c, p.n, self._grip, cs, ss, MASS_DISC, IA_DISC,
+                             ID_DISC, self._r_gc, self._brake, self._y13, self._summ)
+        failure = _RELEASE_FAILURES.get(code)
+        if failure is None and self.release_alpha_range is not None:
+            lo, hi = self.release_alpha_range
+            if not lo <= self._summ[5] <= hi:
+                failure = f"release: release alpha {self._summ[5]:.1f} deg outside [{lo:g}, {hi:g}] deg"
+        if failure is not None:
+            return failure, None
+        land = self._flight.fly(self._y13)
+        if not (land.landed and math.isfinite(land.x) and math.isfinite(land.y)):
+            return "release: the flight did not land", None
+        return None, land
+
+    def _flight_parts(self, failure: str | None, land: Landing | None, parts: dict[str, float]) -> float:
+        """Write the release's reward parts into ``parts``; returns their sum (the release's value)."""
+        if failure is not None or land is None:
+            parts["reward_fail"] = -self.fail_penalty
+            return -self.fail_penalty
+        if self.reward_mode == "target":
+            _, _, r_miss, r_hit = target_reward(land.x, land.y, self._target, miss_weight=self.miss_weight,
+                                                hit_radius=self.hit_radius, hit_bonus=self.hit_bonus)
+            parts["reward_miss"] = r_miss
+            parts["reward_hit"] = r_hit
+            return r_miss + r_hit
+        parts["reward_distance"] = land.x
+        return land.x
+
+    def potential(self) -> float:
+        """The potential of the current state: the reward a release now would pay (one flight)."""
+        failure, land = self._fly_now()
+        return self._flight_parts(failure, land, {})
 
     # --- gym API ---------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
@@ -281,20 +365,33 @@ class ArmThrowEnv(gym.Env):
         q = ref[:, 0] + self.np_random.uniform(-self.start_noise, self.start_noise, 6)
         u = ref[:, 1] + self.np_random.uniform(-self.start_rate_noise, self.start_rate_noise, 6)
         if self.reward_mode == "target":
-            ux, uy = self.np_random.uniform(0.0, 1.0, 2)
-            self._target = np.array([
-                self.target_x_range[0] + ux * (self.target_x_range[1] - self.target_x_range[0]),
-                self.target_y_range[0] + uy * (self.target_y_range[1] - self.target_y_range[0]),
-            ])
+            self._target = draw_target(self.np_random, self.target_x_range, self.target_y_range)
         self._y = np.concatenate([q, u, [0.0]])
         self._t = self.t0
         self._steps = 0
         self._par[P_TAIL:P_TAIL + 2] = self._obs_tail()
-        return self._obs(), {"t": self._t}
+        self._phi = self.potential() if self._need_phi else 0.0
+        info: dict[str, Any] = {"t": self._t}
+        if self._need_phi:
+            info["potential"] = self._phi
+        return self._obs(), info
 
     def reward_keys(self) -> tuple[str, ...]:
         flight = ("reward_miss", "reward_hit") if self.reward_mode == "target" else ("reward_distance",)
-        return ("reward_effort", "reward_limits", *flight, "reward_fail")
+        shaping = ("reward_shaping",) if self.shaping else ()
+        return ("reward_effort", "reward_limits", *flight, "reward_fail", *shaping)
+
+    def _actuation(self, a: np.ndarray) -> None:
+        """The torque fractions of this step into ``_act``: the action, or in residual mode the hand-crafted
+        computed torque plus ``residual_fraction`` times the action (each clipped to [-1, 1])."""
+        act = self._act
+        act[:] = a  # the kernel always gets one array type (float64, C order, writable): no recompiles
+        if self.action_mode == "residual":
+            tau = self._law.torque(self._t, self._y[:6], self._y[6:12])
+            for i in range(6):
+                x = act[i] if act[i] == act[i] else 0.0  # NaN -> no residual
+                x = min(max(x, -1.0), 1.0)
+                act[i] = min(max(tau[i] / self.torque_limits[i] + self.residual_fraction * x, -1.0), 1.0)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
         a = np.asarray(action, dtype=float)
@@ -304,14 +401,13 @@ class ArmThrowEnv(gym.Env):
                 raise ValueError(f"action must have 7 numbers, got shape {np.shape(action)}")
         if a[6] > 0.0:  # the same test as on the clipped action (NaN -> 0: no release)
             return self._release_step()
-        act = self._act
-        act[:] = a  # the kernel always gets one array type (float64, C order, writable): no recompiles
+        self._actuation(a)
         # control step: the numbers in one jitted call (frisbee_gym.arm.step), then the reward parts and info
         t = self._t
         self._steps += 1
         self._t = self.t0 + self._steps * self.dt
         p = self.torso
-        r_effort, r_limits, code, power = control_step(act, self._y, t, self._t, self.n_substeps, self._par,
+        r_effort, r_limits, code, power = control_step(self._act, self._y, t, self._t, self.n_substeps, self._par,
                                                        self._dp, p.x, p.c, p.n, self._obs32)
         if code == FAIL_NONE and self._steps >= self.max_steps:
             code = FAIL_T_MAX
@@ -321,22 +417,47 @@ class ArmThrowEnv(gym.Env):
         if code != FAIL_NONE:
             parts["reward_fail"] = -self.fail_penalty
             info: dict[str, Any] = {"failure": _FAILURES[code]}
-            info.update(parts)
         else:
-            info = parts.copy()
+            info = {}
+        if self._need_phi:
+            phi_new = self.potential() if code == FAIL_NONE else 0.0  # a terminal state has potential 0
+            if self.shaping:
+                parts["reward_shaping"] = self.shaping_gamma * phi_new - self._phi
+            self._phi = phi_new
+            info["potential"] = phi_new
+        info.update(parts)
         reward = 0.0
         for v in parts.values():
             reward += v
         info["t"] = self._t
         info["work"] = float(self._y[12])
         info["joint_power"] = power  # of this step's torques at the step's end state
-        return self._obs32.copy(), float(reward), code != FAIL_NONE, False, info
+        return self._finish_obs(), float(reward), code != FAIL_NONE, False, info
 
     def _release_step(self) -> tuple[np.ndarray, float, bool, bool, dict]:
         """``a[6] > 0``: release at the start of the step (its torques are unused); the disc flies to landing."""
-        parts = dict.fromkeys(self._reward_keys, 0.0)
-        info: dict[str, Any] = {}
-        info.update(self._release(parts))
+        parts = self._parts0.copy()
+        info: dict[str, Any] = {"released": True, "release_t": self._t}
+        failure, land = self._fly_now()
+        value = self._flight_parts(failure, land, parts)
+        if self.shaping:
+            # the terminal state's potential is 0; the current state's is this very release's value
+            parts["reward_shaping"] = -self._phi
+        if failure is not None:
+            info["failure"] = failure
+        else:
+            for k, x in zip(_RELEASE_KEYS, self._summ.tolist(), strict=True):
+                info[k] = x
+            info.update(landing_x=land.x, landing_y=land.y, flight_time=land.flight_time)
+            if self.reward_mode == "target":
+                miss, hit, _, _ = target_reward(land.x, land.y, self._target, miss_weight=self.miss_weight,
+                                                hit_radius=self.hit_radius, hit_bonus=self.hit_bonus)
+                info.update(target_x=float(self._target[0]), target_y=float(self._target[1]), miss_distance=miss,
+                            hit=hit)
+        del value
+        if self._need_phi:
+            self._phi = 0.0
+            info["potential"] = 0.0
         obs = self._obs()
         reward = 0.0
         for v in parts.values():
@@ -344,38 +465,6 @@ class ArmThrowEnv(gym.Env):
         info.update(parts)
         info.update(t=self._t, work=float(self._y[12]))
         return obs, float(reward), True, False, info
-
-    def _release(self, parts: dict[str, float]) -> dict[str, Any]:
-        p = self.torso
-        cs, ss = self._stance_cs
-        code = release_state(self._y, self._t, self._dp, p.x, p.c, p.n, self._grip, cs, ss, MASS_DISC, IA_DISC,
-                             ID_DISC, self._r_gc, self._brake, self._y13, self._summ)
-        info: dict[str, Any] = {"released": True, "release_t": self._t}
-        failure = _RELEASE_FAILURES.get(code)
-        summ = self._summ
-        if failure is None and self.release_alpha_range is not None:
-            lo, hi = self.release_alpha_range
-            if not lo <= summ[5] <= hi:
-                failure = f"release: release alpha {summ[5]:.1f} deg outside [{lo:g}, {hi:g}] deg"
-        if failure is None:
-            land = self._flight.fly(self._y13)
-            if not (land.landed and math.isfinite(land.x) and math.isfinite(land.y)):
-                failure = "release: the flight did not land"
-        if failure is not None:
-            parts["reward_fail"] = -self.fail_penalty
-            info["failure"] = failure
-            return info
-        for k, x in zip(_RELEASE_KEYS, summ.tolist(), strict=True):
-            info[k] = x
-        info.update(landing_x=land.x, landing_y=land.y, flight_time=land.flight_time)
-        if self.reward_mode == "target":
-            miss = float(math.hypot(land.x - self._target[0], land.y - self._target[1]))
-            parts["reward_miss"] = -self.miss_weight * miss
-            parts["reward_hit"] = self.hit_bonus if miss <= self.hit_radius else 0.0
-            info.update(target_x=float(self._target[0]), target_y=float(self._target[1]), miss_distance=miss)
-        else:
-            parts["reward_distance"] = land.x
-        return info
 
     def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":

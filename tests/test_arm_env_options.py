@@ -1,0 +1,117 @@
+"""ArmThrow-v0's options (issue 11): target mode, potential-based shaping, the observed potential, the
+residual-torque action mode; each passes both env checkers and is deterministic."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from agents.arm import ArmHandcrafted
+from frisbee_gym.envs.arm_throw import ArmThrowEnv
+
+OPTIONS = [
+    dict(reward="target", target_x_range=(5.0, 12.0), target_y_range=(-2.0, 3.0)),
+    dict(shaping=True),
+    dict(shaping=True, observe_potential=True, reward="target"),
+    dict(action_mode="residual", observe_potential=True),
+]
+
+
+def _run(env, actions, seed):
+    obs, info0 = env.reset(seed=seed)
+    out = [obs]
+    rewards, infos = [], [info0]
+    for a in actions:
+        obs, r, term, trunc, info = env.step(a)
+        assert np.all(np.isfinite(obs)) and math.isfinite(r) and env.observation_space.contains(obs)
+        assert sum(v for k, v in info.items() if k.startswith("reward_")) == r
+        out.append(obs)
+        rewards.append(r)
+        infos.append(info)
+        if term or trunc:
+            break
+    return out, rewards, infos
+
+
+@pytest.mark.parametrize("kw", OPTIONS, ids=lambda kw: ",".join(f"{k}" for k in kw))
+def test_options_pass_both_checkers_and_repeat_with_the_seed(kw):
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(ArmThrowEnv(**kw), skip_render_check=True)
+        sb3_check(ArmThrowEnv(**kw), warn=True)
+    acts = np.random.default_rng(0).uniform(-0.5, 0.5, (40, 7))
+    acts[:, 6] = -1.0
+    acts[30, 6] = 1.0
+    a = _run(ArmThrowEnv(**kw), acts, seed=3)
+    b = _run(ArmThrowEnv(**kw), acts, seed=3)
+    assert a[1] == b[1] and all(np.array_equal(x, y) for x, y in zip(a[0], b[0], strict=True))
+
+
+def test_target_observation_follows_the_configured_ranges():
+    env = ArmThrowEnv(reward="target", target_x_range=(50.0, 80.0), target_y_range=(10.0, 20.0))
+    for seed in range(20):
+        obs, _ = env.reset(seed=seed)
+        tx, ty = env._target
+        assert obs[26] == pytest.approx(2 * (tx - 50.0) / 30.0 - 1, abs=1e-6)
+        assert obs[27] == pytest.approx(2 * (ty - 10.0) / 10.0 - 1, abs=1e-6)
+        assert -1 <= obs[26] <= 1 and -1 <= obs[27] <= 1
+    with pytest.raises(ValueError, match="target_x_range"):
+        ArmThrowEnv(reward="target", target_x_range=(30.0, 10.0))
+
+
+def test_target_mode_reports_hits():
+    env = ArmThrowEnv(reward="target", hit_radius=100.0)
+    hc = ArmHandcrafted(env)
+    obs, _ = env.reset(seed=0)
+    while True:
+        obs, r, term, _, info = env.step(hc.predict(obs)[0])
+        if term:
+            break
+    assert info["hit"] is True and info["reward_hit"] == env.hit_bonus
+    assert info["miss_distance"] == pytest.approx(math.hypot(info["landing_x"] - info["target_x"],
+                                                             info["landing_y"] - info["target_y"]))
+
+
+@pytest.mark.parametrize("reward", ["distance", "target"])
+def test_shaping_telescopes_to_the_plain_return(reward):
+    """Ng et al. (1999) with gamma = 1: shaped return = plain return - Phi(s_0), on the same episode;
+    the release step's shaping cancels its own flight reward (Phi(s) is that very release's value)."""
+    acts = np.random.default_rng(4).uniform(-0.1, 0.1, (30, 7))
+    acts[:, 6] = -1.0
+    acts[20, 6] = 1.0
+    plain = _run(ArmThrowEnv(reward=reward), acts, seed=5)
+    shaped = _run(ArmThrowEnv(reward=reward, shaping=True), acts, seed=5)
+    assert len(shaped[1]) == 21 and shaped[2][-1]["released"] and "failure" not in shaped[2][-1]
+    phi0 = shaped[2][0]["potential"]
+    assert sum(shaped[1]) == pytest.approx(sum(plain[1]) - phi0, abs=1e-9)
+    last = shaped[2][-1]
+    flight = sum(v for k, v in last.items() if k in ("reward_distance", "reward_miss", "reward_hit"))
+    assert flight + last["reward_shaping"] == pytest.approx(0.0, abs=1e-12)
+    # the potential observed one step before release is what the release paid
+    assert shaped[2][-2]["potential"] == pytest.approx(flight, abs=1e-12)
+
+
+def test_residual_mode_with_zero_residual_is_the_handcrafted_throw():
+    env_h = ArmThrowEnv()
+    hc = ArmHandcrafted(env_h)
+    obs, _ = env_h.reset(seed=2)
+    while True:
+        obs, _, term, _, info_h = env_h.step(hc.predict(obs)[0])
+        if term:
+            break
+    env_r = ArmThrowEnv(action_mode="residual")
+    obs, _ = env_r.reset(seed=2)
+    while True:
+        a = np.r_[np.zeros(6), 1.0 if env_r._t >= -1e-9 else -1.0]
+        obs, _, term, _, info_r = env_r.step(a)
+        if term:
+            break
+    # the policy reads the float32 observation, the env its float64 state: equal to float32 rounding
+    assert info_r["landing_x"] == pytest.approx(info_h["landing_x"], abs=1e-5)
+    assert info_r["release_spin"] == pytest.approx(info_h["release_spin"], abs=1e-5)
