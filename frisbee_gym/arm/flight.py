@@ -12,7 +12,7 @@ the physics, and it uses only the kernels' call signatures, which that rewrite k
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -22,8 +22,7 @@ from frisbee_gym.physics import kernels as _kernels
 from frisbee_gym.physics.coefficients import tables_for
 
 
-@dataclass(frozen=True)
-class Landing:
+class Landing(NamedTuple):
     """Where and when a flight ended: ``landed`` False when it reached ``t_end`` or failed."""
 
     landed: bool
@@ -67,7 +66,6 @@ class SingleFlight:
         _kernels.fly_batch_serial(self._Y0, self._P, self._kind, *self._tabs, _kernels.FORM_QUAT, self._method,
                                   t_end, ground, rtol, atol, h_max, max_steps, self._te, self._states, self.final,
                                   self._summary)
-        s = self._summary[0]
-        landed = s[0] > 0.5 and not s[5] > 0.5
-        return Landing(landed=bool(landed), x=float(self.final[0, 0]), y=float(self.final[0, 1]),
-                       flight_time=float(s[1]))
+        s = self._summary[0].tolist()
+        f = self.final[0]
+        return Landing(s[0] > 0.5 and not s[5] > 0.5, float(f[0]), float(f[1]), s[1])

@@ -290,6 +290,7 @@ class ArmThrowEnv(gym.Env):
         self._obs32 = self._obs_full[:N_OBS]
         self._phi = 0.0  # the potential of the current state (0 unless shaping or observed)
         self._need_phi = self.shaping or self.observe_potential
+        self._cached: tuple[int, str | None, Landing | None] | None = None  # (step, failure, landing) of Phi
         self._law = ComputedTorque(reference=self.reference, torso=self.torso, dp=self._dp, dt=self.dt)
         self._act = np.zeros(7)
         self._par = self._pack()
@@ -354,8 +355,11 @@ class ArmThrowEnv(gym.Env):
         return land.x
 
     def potential(self) -> float:
-        """The potential of the current state: the reward a release now would pay (one flight)."""
+        """The potential of the current state: the reward a release now would pay (one flight).
+
+        The flight is kept (with ``_y13``, ``_summ``) for a release from this same state."""
         failure, land = self._fly_now()
+        self._cached = (self._steps, failure, land)
         return self._flight_parts(failure, land, {})
 
     # --- gym API ---------------------------------------------------------------------------------
@@ -369,6 +373,7 @@ class ArmThrowEnv(gym.Env):
         self._y = np.concatenate([q, u, [0.0]])
         self._t = self.t0
         self._steps = 0
+        self._cached = None
         self._par[P_TAIL:P_TAIL + 2] = self._obs_tail()
         self._phi = self.potential() if self._need_phi else 0.0
         info: dict[str, Any] = {"t": self._t}
@@ -438,8 +443,12 @@ class ArmThrowEnv(gym.Env):
         """``a[6] > 0``: release at the start of the step (its torques are unused); the disc flies to landing."""
         parts = self._parts0.copy()
         info: dict[str, Any] = {"released": True, "release_t": self._t}
-        failure, land = self._fly_now()
-        value = self._flight_parts(failure, land, parts)
+        cached = self._cached
+        if cached is not None and cached[0] == self._steps:  # the potential's flight is this very release
+            failure, land = cached[1], cached[2]
+        else:
+            failure, land = self._fly_now()
+        self._flight_parts(failure, land, parts)
         if self.shaping:
             # the terminal state's potential is 0; the current state's is this very release's value
             parts["reward_shaping"] = -self._phi
@@ -454,7 +463,6 @@ class ArmThrowEnv(gym.Env):
                                                 hit_radius=self.hit_radius, hit_bonus=self.hit_bonus)
                 info.update(target_x=float(self._target[0]), target_y=float(self._target[1]), miss_distance=miss,
                             hit=hit)
-        del value
         if self._need_phi:
             self._phi = 0.0
             info["potential"] = 0.0
