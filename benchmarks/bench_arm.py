@@ -8,9 +8,10 @@ Prints env steps/s of
 * ArmThrow-v0 whole episodes (random torques, release at t = 0: the flight to landing included);
 * ArmThrow-v0 under uniform random actions, the release channel included (what early training sees:
   half the steps release, so most steps are a reset, a release and a flight) -- issue 10's measure;
-* the same with potential-based shaping on (``shaping=True, observe_potential=True``: one flight per
-  control step and at each reset) -- issue 11's measure;
-and the ratios to the anchor, plus the cost of one evaluation of the arm's equations (mass matrix,
+* the same with potential-based shaping on (``shaping=True``: one flight per control step) -- issue 11's
+  measure -- and with the potential observed too (one more flight per reset);
+all interleaved in rounds (each round steps every env, so a drifting load hits all alike), and the
+ratios to the anchor, plus the cost of one evaluation of the arm's equations (mass matrix,
 forcing and the 6x6 solve) and of one 5 ms env step's integration.
 """
 
@@ -24,19 +25,30 @@ import numpy as np
 from tqdm import tqdm
 
 
-def _rate(env, n: int, policy, label: str) -> float:
-    env.reset(seed=0)
-    t0 = time.perf_counter()
-    for _ in tqdm(range(n), desc=label, leave=False):
-        _, _, term, trunc, _ = env.step(policy())
-        if term or trunc:
-            env.reset()
-    return n / (time.perf_counter() - t0)
+class _Runner:
+    """One env and its policy, stepped in chunks; resets (on termination) are included in the time."""
+
+    def __init__(self, env, policy) -> None:
+        self.env, self.policy, self.seconds, self.steps = env, policy, 0.0, 0
+        env.reset(seed=0)
+
+    def run(self, n: int) -> float:
+        env, policy = self.env, self.policy
+        t0 = time.perf_counter()
+        for _ in range(n):
+            _, _, term, trunc, _ = env.step(policy())
+            if term or trunc:
+                env.reset()
+        dt = time.perf_counter() - t0
+        self.seconds += dt
+        self.steps += n
+        return n / dt
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--steps", type=int, default=20000)
+    ap.add_argument("--steps", type=int, default=20000, help="steps per measure (in --rounds chunks)")
+    ap.add_argument("--rounds", type=int, default=10, help="interleaved rounds (the load drifts)")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
 
@@ -44,33 +56,49 @@ def main() -> None:
     from frisbee_gym.arm import _generated_arm as gen
     from frisbee_gym.arm import model as m
 
-    # warm up (numba loads its cache or compiles)
     arm = gym.make("ArmThrow-v0").unwrapped
-    arm.reset(seed=0)
-    arm.step(np.r_[np.zeros(6), -1.0])
-
     reacher = gym.make("Reacher-v5").unwrapped
-    reacher.reset(seed=0)
     ra = reacher.action_space
-    r_rate = _rate(reacher, args.steps, lambda: rng.uniform(ra.low, ra.high).astype(np.float32), "Reacher-v5")
 
     def no_release():
         a = rng.uniform(-0.3, 0.3, 7).astype(np.float32)
         a[6] = -1.0
         return a
 
-    c_rate = _rate(arm, args.steps, no_release, "ArmThrow control steps")
-
     def release_at_zero():
         a = rng.uniform(-0.3, 0.3, 7).astype(np.float32)
         a[6] = 1.0 if arm._t >= -1e-9 else -1.0
         return a
 
-    e_rate = _rate(arm, args.steps, release_at_zero, "ArmThrow whole episodes")
-    # drawn like Reacher's actions above (not with Box.sample, whose ~10 us would be charged to the env)
-    u_rate = _rate(arm, args.steps, lambda: rng.uniform(-1.0, 1.0, 7).astype(np.float32), "ArmThrow uniform random")
-    shaped = gym.make("ArmThrow-v0", shaping=True, observe_potential=True).unwrapped
-    s_rate = _rate(shaped, args.steps, lambda: rng.uniform(-1.0, 1.0, 7).astype(np.float32), "ArmThrow shaped")
+    def uniform():  # drawn like Reacher's actions (not with Box.sample, whose ~10 us would be charged to the env)
+        return rng.uniform(-1.0, 1.0, 7).astype(np.float32)
+
+    runners = {
+        "Reacher-v5 (anchor)": _Runner(reacher, lambda: rng.uniform(ra.low, ra.high).astype(np.float32)),
+        "ArmThrow-v0 control steps": _Runner(arm, no_release),
+        "ArmThrow-v0 whole episodes": _Runner(gym.make("ArmThrow-v0").unwrapped, release_at_zero),
+        "ArmThrow-v0 uniform random": _Runner(gym.make("ArmThrow-v0").unwrapped, uniform),
+        "  same, shaping": _Runner(gym.make("ArmThrow-v0", shaping=True).unwrapped, uniform),
+        "  same, shaping + potential": _Runner(gym.make("ArmThrow-v0", shaping=True, observe_potential=True).unwrapped,
+                                               uniform),
+    }
+    for r in runners.values():  # warm up (numba loads its cache or compiles); not timed
+        r.run(200)
+        r.seconds = 0.0
+        r.steps = 0
+    chunk = max(1, args.steps // args.rounds)
+    per_round = {k: [] for k in runners}
+    for _ in tqdm(range(args.rounds), desc="rounds", leave=False):  # interleaved: each round runs every env
+        for k, r in runners.items():
+            per_round[k].append(r.run(chunk))
+    anchor = runners["Reacher-v5 (anchor)"]
+    r_rate = anchor.steps / anchor.seconds
+    print(f"{args.rounds} interleaved rounds of {chunk} steps each; ratio = total rate / anchor's total rate "
+          f"(per-round ratio range in brackets)")
+    for k, r in runners.items():
+        rate = r.steps / r.seconds
+        ratios = np.array(per_round[k]) / np.array(per_round["Reacher-v5 (anchor)"])
+        print(f"{k:30s} {rate:10.0f} steps/s   {rate / r_rate:.2f}x   [{ratios.min():.2f}-{ratios.max():.2f}]")
 
     q = np.radians([50.0, 33.0, 20.0, 60.0, 80.0, 5.0])
     u = np.full(6, 2.0)
@@ -90,11 +118,6 @@ def main() -> None:
         m.rk4(y, -0.1, 0.005, arm.n_substeps, tau, m.DISC_PARAMS, p.x, p.c, p.n)
     t_step = (time.perf_counter() - t0) / (n // 10)
     evals = 4 * arm.n_substeps
-    print(f"Reacher-v5 (anchor)            {r_rate:10.0f} steps/s   1.00x")
-    print(f"ArmThrow-v0 control steps      {c_rate:10.0f} steps/s   {c_rate / r_rate:.2f}x")
-    print(f"ArmThrow-v0 whole episodes     {e_rate:10.0f} steps/s   {e_rate / r_rate:.2f}x")
-    print(f"ArmThrow-v0 uniform random     {u_rate:10.0f} steps/s   {u_rate / r_rate:.2f}x")
-    print(f"  same, shaping + potential    {s_rate:10.0f} steps/s   {s_rate / r_rate:.2f}x")
     print(f"eval_mf called from Python      {t_eval_py * 1e6:8.2f} us (includes numba dispatch)")
     print(f"one 5 ms step: RK4 x {arm.n_substeps} substeps = {evals} evaluations incl. torso and 6x6 "
           f"Cholesky solve: {t_step * 1e6:.1f} us, {t_step / evals * 1e6:.2f} us per evaluation")

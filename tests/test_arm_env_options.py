@@ -86,10 +86,12 @@ def test_shaping_telescopes_to_the_plain_return(reward):
     acts[:, 6] = -1.0
     acts[20, 6] = 1.0
     plain = _run(ArmThrowEnv(reward=reward), acts, seed=5)
-    shaped = _run(ArmThrowEnv(reward=reward, shaping=True), acts, seed=5)
-    assert len(shaped[1]) == 21 and shaped[2][-1]["released"] and "failure" not in shaped[2][-1]
-    phi0 = shaped[2][0]["potential"]
-    assert sum(shaped[1]) == pytest.approx(sum(plain[1]) - phi0, abs=1e-9)
+    for observe in (False, True):  # Phi(s_0) is 0 unless observed
+        shaped = _run(ArmThrowEnv(reward=reward, shaping=True, observe_potential=observe), acts, seed=5)
+        assert len(shaped[1]) == 21 and shaped[2][-1]["released"] and "failure" not in shaped[2][-1]
+        phi0 = shaped[2][0]["potential"]
+        assert (phi0 == 0.0) != observe
+        assert sum(shaped[1]) == pytest.approx(sum(plain[1]) - phi0, abs=1e-9)
     last = shaped[2][-1]
     flight = sum(v for k, v in last.items() if k in ("reward_distance", "reward_miss", "reward_hit"))
     assert flight + last["reward_shaping"] == pytest.approx(0.0, abs=1e-12)

@@ -119,7 +119,8 @@ class ArmThrowEnv(gym.Env):
     ``shaping=True`` adds potential-based shaping (Ng, Harada & Russell 1999):
     ``reward_shaping = shaping_gamma * Phi(s') - Phi(s)`` with ``Phi(s)`` = the reward a release from s
     would pay (landing x, or the miss and hit terms; ``-fail_penalty`` for a failing release: one flight
-    per control step) and ``Phi = 0`` at the end of the episode. The release step's shaping,
+    per control step) and ``Phi = 0`` at the end of the episode and, unless ``observe_potential``, at the
+    start state (t = t0; a potential may depend on time, and this saves a flight per episode). The release step's shaping,
     ``-Phi(s)``, cancels its own reward exactly, so with ``shaping_gamma = 1`` an episode's shaped return
     is its plain return minus ``Phi(s_0)``, and the optimal policies are unchanged (for an agent
     discounting with gamma, set ``shaping_gamma = gamma``). ``info["potential"]`` holds Phi of the
@@ -375,7 +376,9 @@ class ArmThrowEnv(gym.Env):
         self._steps = 0
         self._cached = None
         self._par[P_TAIL:P_TAIL + 2] = self._obs_tail()
-        self._phi = self.potential() if self._need_phi else 0.0
+        # Phi of the start state: 0 unless observed (a potential may be any function of the state, time
+        # included: Ng et al. 1999), which saves the shaped env one flight per episode
+        self._phi = self.potential() if self.observe_potential else 0.0
         info: dict[str, Any] = {"t": self._t}
         if self._need_phi:
             info["potential"] = self._phi
