@@ -56,10 +56,13 @@ DISC_DIAMETER = 2.0 * math.sqrt(0.057 / math.pi)
 # Where and how the disc sits in the hand is not measured. Backhand grip: rim in the palm, thumb on
 # top, so the disc plane is near the hand's x-y plane and its axis near the wrist flexion axis z_D
 # (Table 4-2 lists the disc's 0.00235 inertia about z). The grip point (the rim) is on the palm,
-# GRIP_POINT in hand axes; the centre is one radius from it, in the disc plane, away from the palm.
-# The disc axis is tilted from z_D by GRIP_TILT = (about x_D, about y_D) rad; the two angles were set
-# (frisbee_gym.arm.release.calibrate_grip) so that the measured release posture and rates of Table 4-3
-# give a level disc (roll 0) at an angle of attack of 7.5 deg, the middle of the thesis's 0-15 deg.
+# GRIP_POINT in hand axes; the centre is one radius from it in the disc plane. disc_params() below puts
+# it across the hand, away from the palm: the first model ("rigid-grip" in frisbee_gym.arm.variants,
+# which also places it along the hand, the default). The disc axis is tilted from z_D by
+# GRIP_TILT = (about x_D, about y_D) rad, set so that the measured release posture and rates of
+# Table 4-3 give a level disc (roll 0) at an angle of attack of 7.5 deg, the middle of the thesis's
+# 0-15 deg (the first model's values; frisbee_gym.arm.variants.calibrate reproduces them and calibrates
+# the other models).
 GRIP_POINT = (0.06, 0.02, 0.0)
 GRIP_TILT = (0.45306175674452515, -0.39108714548965723)  # (26.0, -22.4) deg
 STANCE_DEG = 62.35006065734467  # the thrower turned anticlockwise so the measured release goes downrange

@@ -305,35 +305,3 @@ def hand_to_flight(hand: HandState, *, stance_deg: float = 0.0, grip: np.ndarray
     if code == 2:
         raise ValueError(f"release below the ground (z = {arrays['position'][2]:.3f} m)")
     return y13, summary_from_vector(summ)
-
-
-def calibrate_grip(aoa_deg: float = 7.5) -> tuple[tuple[float, float], float]:
-    """GRIP_TILT and the stance that make the measured release (Table 4-3) level, at ``aoa_deg``, downrange.
-
-    Uses the reference joint state at t = 0 (:func:`frisbee_gym.arm.kinematics.joint_profile`), the
-    torso profile, and the independent numpy kinematics (:mod:`frisbee_gym.arm.newton_euler`).
-    Returns ``((tilt_x, tilt_y), stance_deg)``; the values are stored in :mod:`frisbee_gym.arm.params`.
-    """
-    from scipy.optimize import fsolve
-
-    from frisbee_gym.arm import newton_euler as ne
-    from frisbee_gym.arm import params as P
-    from frisbee_gym.arm.kinematics import joint_profile
-    from frisbee_gym.arm.model import torso_vector
-
-    ref = joint_profile()(0.0)
-    tor = torso_vector(0.0)
-
-    def summary(tilt):
-        dp = P.disc_params(tuple(tilt))
-        p, v, R, w = ne.disc_kinematics(ref[:, 0], ref[:, 1], tor, dp)
-        hand = HandState(position=p, velocity=v, R=R, omega=w, points=np.zeros((10, 3)))
-        return hand_to_flight(hand, grip=np.array(P.grip_axes(tuple(tilt))))[1]
-
-    def resid(tilt):
-        s = summary(tilt)
-        return [s.roll, s.alpha - aoa_deg]
-
-    tilt = fsolve(resid, [0.0, 0.0], xtol=1e-12)
-    s = summary(tilt)
-    return (float(tilt[0]), float(tilt[1])), -s.direction

@@ -120,11 +120,11 @@ class ArmThrowEnv(gym.Env):
     ``reward_shaping = shaping_gamma * Phi(s') - Phi(s)`` with ``Phi(s)`` = the reward a release from s
     would pay (landing x, or the miss and hit terms; ``-fail_penalty`` for a failing release: one flight
     per control step) and ``Phi = 0`` at the end of the episode and, unless ``observe_potential``, at the
-    start state (t = t0; a potential may depend on time, and this saves a flight per episode). The release step's shaping,
-    ``-Phi(s)``, cancels its own reward exactly, so with ``shaping_gamma = 1`` an episode's shaped return
-    is its plain return minus ``Phi(s_0)``, and the optimal policies are unchanged (for an agent
-    discounting with gamma, set ``shaping_gamma = gamma``). ``info["potential"]`` holds Phi of the
-    state reached when shaping or ``observe_potential`` is on.
+    start state (t = t0; a potential may depend on time, and this saves a flight per episode). The
+    release step's shaping, ``-Phi(s)``, cancels its own reward exactly, so with ``shaping_gamma = 1``
+    an episode's shaped return is its plain return minus ``Phi(s_0)``, and the optimal policies are
+    unchanged (for an agent discounting with gamma, set ``shaping_gamma = gamma``).
+    ``info["potential"]`` holds Phi of the state reached when shaping or ``observe_potential`` is on.
 
     ## Starting State
     The torso profile is fixed. The joint angles and rates start at the hand-crafted reference throw's
