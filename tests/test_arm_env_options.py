@@ -110,10 +110,10 @@ def test_residual_mode_with_zero_residual_is_the_handcrafted_throw():
     env_r = ArmThrowEnv(action_mode="residual")
     obs, _ = env_r.reset(seed=2)
     while True:
-        a = np.r_[np.zeros(6), 1.0 if env_r._t >= -1e-9 else -1.0]
-        obs, _, term, _, info_r = env_r.step(a)
+        obs, _, term, _, info_r = env_r.step(np.zeros(7))  # zero residual, release channel included
         if term:
             break
+    assert info_r["release_t"] == pytest.approx(0.0, abs=1e-9)
     # the policy reads the float32 observation, the env its float64 state: equal to float32 rounding
     assert info_r["landing_x"] == pytest.approx(info_h["landing_x"], abs=1e-5)
     assert info_r["release_spin"] == pytest.approx(info_h["release_spin"], abs=1e-5)

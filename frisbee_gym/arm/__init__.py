@@ -5,7 +5,11 @@
 * :mod:`.derive`: the sympy Kane derivation that writes ``_generated_arm.py`` (numba, cached).
 * :mod:`.model`: forward / inverse dynamics, the jitted integrator, the hand's state.
 * :mod:`.newton_euler`: an independent numpy formulation, for verification.
-* :mod:`.release`: the hand's state at release -> the flight core's initial state.
+* :mod:`.release`: the hand's state at release -> the flight core's initial state (compiled), and the
+  disc pivoting out of the fingers.
+* :mod:`.variants`: the switchable release geometry (:class:`~.variants.ArmModel`) and its calibration.
+* :mod:`.control`: the computed-torque law that tracks the measured throw.
+* :mod:`.flight`: one released disc flown with a prepared kernel call.
 
 Importing this package imports nothing heavy; the submodules compile on first use.
 """

@@ -86,8 +86,10 @@ class ArmThrowEnv(gym.Env):
     of the step (its torques are then unused). Out-of-range actions are clipped to [-1, 1].
     ``action_mode="residual"``: the torques are the hand-crafted computed-torque law's
     (:class:`frisbee_gym.arm.control.ComputedTorque`, tracking the measured throw) plus
-    ``residual_fraction * a[0:6]`` of the limits, clipped to the limits; ``a = 0`` (and ``a[6] > 0`` at
-    t = 0) is the hand-crafted throw.
+    ``residual_fraction * a[0:6]`` of the limits, clipped to the limits, and the release is a residual
+    too: the disc goes when ``a[6] + b > 0``, ``b = -residual_release_bias`` before t = 0 and ``+b`` from
+    t = 0 (the hand-crafted release), so ``a = 0`` is the hand-crafted throw and releasing earlier or later
+    takes ``|a[6]| > residual_release_bias`` (default 0.9).
 
     ## Observation Space
     ``Box(-high, high, (28,), float32)`` (29 with ``observe_potential``), values clipped into the box:
@@ -144,7 +146,8 @@ class ArmThrowEnv(gym.Env):
     hyperextension_deg=5.0, range_tolerance_deg=20.0, reward="distance", target_x_range=(15, 45),
     target_y_range=(-8, 8), miss_weight=1.0, hit_radius=2.0, hit_bonus=10.0, model="potts-crowther",
     flight_t_end=15.0, release_alpha_range_deg=None, arm_model="measured-release", shaping=False,
-    shaping_gamma=1.0, observe_potential=False, action_mode="torque", residual_fraction=0.25)``.
+    shaping_gamma=1.0, observe_potential=False, action_mode="torque", residual_fraction=0.25,
+    residual_release_bias=0.9)``.
     ``release_alpha_range_deg`` = (low, high), e.g. (-10, 30), the P&C tables' measured range: a release
     outside it fails instead of flying. Off by default; agents trained without it release at -40 to
     -63 deg, where the tables are held at their end values (CD = 0.15 below -10 deg), see docs/arm.md.
@@ -194,6 +197,7 @@ class ArmThrowEnv(gym.Env):
         observe_potential: bool = False,
         action_mode: str = "torque",
         residual_fraction: float = 0.25,
+        residual_release_bias: float = 0.9,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
@@ -205,6 +209,8 @@ class ArmThrowEnv(gym.Env):
             raise ValueError(f"shaping_gamma must lie in (0, 1], got {shaping_gamma!r}")
         if not (math.isfinite(float(residual_fraction)) and 0.0 < float(residual_fraction) <= 2.0):
             raise ValueError(f"residual_fraction must lie in (0, 2], got {residual_fraction!r}")
+        if not (math.isfinite(float(residual_release_bias)) and 0.0 <= float(residual_release_bias) < 1.0):
+            raise ValueError(f"residual_release_bias must lie in [0, 1), got {residual_release_bias!r}")
         if not (0 < dt <= 0.005):
             raise ValueError(f"dt must be in (0, 0.005] s (control step <= 5 ms), got {dt!r}")
         if int(n_substeps) < 1:
@@ -236,6 +242,7 @@ class ArmThrowEnv(gym.Env):
         self.observe_potential = bool(observe_potential)
         self.action_mode = action_mode
         self.residual_fraction = float(residual_fraction)
+        self.residual_release_bias = float(residual_release_bias)
         self.miss_weight = float(miss_weight)
         self.hit_radius = float(hit_radius)
         self.hit_bonus = float(hit_bonus)
@@ -407,7 +414,10 @@ class ArmThrowEnv(gym.Env):
             a = a.reshape(-1)
             if a.shape != (7,):
                 raise ValueError(f"action must have 7 numbers, got shape {np.shape(action)}")
-        if a[6] > 0.0:  # the same test as on the clipped action (NaN -> 0: no release)
+        rel = a[6]
+        if self.action_mode == "residual":  # the release is a residual around the hand-crafted one at t = 0
+            rel = rel + (self.residual_release_bias if self._t >= -1e-9 else -self.residual_release_bias)
+        if rel > 0.0:  # the same test as on the clipped action (NaN -> 0: no release)
             return self._release_step()
         self._actuation(a)
         # control step: the numbers in one jitted call (frisbee_gym.arm.step), then the reward parts and info
