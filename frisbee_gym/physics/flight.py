@@ -475,13 +475,36 @@ class Flyer:
         if not all(map(math.isfinite, args)) or args[0] < 0 or args[5] < 0:
             raise ValueError(f"release (speed, spin, pitch, roll, aoa, height) must be finite with speed and "
                              f"height >= 0, got {args}")
-        P = self._call[0]
+        return self._outcome(kernels.fly_release(*args, *self._wind(wind), *self._call))
+
+    def fly_state(self, state: np.ndarray, wind: Sequence[float] | None = None) -> ReleaseOutcome:
+        """Fly one public 13-state ``state`` (see :mod:`.frames`; the quaternion is normalised as
+        :func:`simulate_batch` does) in a uniform ``wind``: the landing of :func:`simulate_batch` for the
+        same state, to the last bit.
+
+        Raises:
+            ValueError: a state that is not 13 finite numbers, starts below the ground, or has a zero
+                quaternion; a bad wind.
+        """
+        y = np.asarray(state, dtype=float)
+        if y.shape != (13,) or not np.isfinite(y).all():
+            raise ValueError(f"state must be 13 finite numbers, got shape {y.shape}")
+        if self.ground and y[2] < 0:
+            raise ValueError(f"the state starts below the ground (z = {y[2]:.3g} m)")
+        if not y[6:10].any():
+            raise ValueError("the state's quaternion has zero norm")
+        return self._outcome(kernels.fly_state(y, *self._wind(wind), *self._call))
+
+    def _wind(self, wind: Sequence[float] | None) -> tuple[float, float, float]:
         if wind is None:
-            w = (P[_WIND], P[_WIND + 1], P[_WIND + 2])
-        else:
-            w = tuple(float(x) for x in wind)
-            if len(w) != 3 or not all(map(math.isfinite, w)):
-                raise ValueError(f"wind must be 3 finite numbers (m/s), got {wind!r}")
-        r = kernels.fly_release(*args, *w, *self._call)
+            P = self._call[0]
+            return P[_WIND], P[_WIND + 1], P[_WIND + 2]
+        w = tuple(float(x) for x in wind)
+        if len(w) != 3 or not all(map(math.isfinite, w)):
+            raise ValueError(f"wind must be 3 finite numbers (m/s), got {wind!r}")
+        return w
+
+    @staticmethod
+    def _outcome(r: tuple) -> ReleaseOutcome:
         speed_land = math.sqrt(r[6] * r[6] + r[7] * r[7] + r[8] * r[8])
         return ReleaseOutcome(bool(r[0]), r[1], r[2], r[3], r[4], speed_land, int(r[9]), bool(r[10]))

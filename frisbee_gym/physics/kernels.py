@@ -1016,14 +1016,16 @@ def coefficient_curves(alpha, S, wspin, p, kind, t1x, t1c, n1, t2x, t2y, t2c, ou
 
 
 @njit(cache=True)
-def fly_release(speed, spin, pitch, roll, aoa, height, wind_x, wind_y, wind_z, p, kind, t1x, t1c, n1, t2x,
-                t2y, t2c, method, t_end, ground, rtol, atol, h_max, max_steps):
-    """One release (:func:`~frisbee_gym.physics.frames.release_state_into`, angles in degrees) flown in a
-    uniform wind: the single-flight fast path (no arrays cross the call). Returns
-    ``(landed, t_final, peak_height, x, y, z, vx, vy, vz, n_rhs, failed)`` of the final state."""
-    y0 = np.empty((1, 13))
-    release_state_into(speed, spin, pitch, roll, aoa, height, 0.0, y0[0])
-    normalize_quaternion(y0[0])  # as simulate_batch does to every initial state
+def fly_state(y0, wind_x, wind_y, wind_z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, method, t_end, ground, rtol, atol,
+              h_max, max_steps):
+    """One public 13-state ``y0`` flown in a uniform wind: the single-flight fast path. It makes the batch
+    kernel's own call for N = 1 (after simulate_batch's quaternion normalisation), so the landing is the
+    batch's to the last bit. Returns ``(landed, t_final, peak_height, x, y, z, vx, vy, vz, n_rhs,
+    failed)`` of the final state."""
+    Y0 = np.empty((1, 13))
+    for k in range(13):
+        Y0[0, k] = y0[k]
+    normalize_quaternion(Y0[0])
     pw = p.copy().reshape(1, p.shape[0])
     pw[0, _WX] = wind_x
     pw[0, _WY] = wind_y
@@ -1032,10 +1034,20 @@ def fly_release(speed, spin, pitch, roll, aoa, height, wind_x, wind_y, wind_z, p
     out_states = np.empty((1, 0, 13))
     fins = np.empty((1, 13))
     summs = np.empty((1, 6))
-    # the batch kernel itself, so that a single flight is bit-identical to the same flight in a batch
-    fly_batch_serial(y0, pw, kind, t1x, t1c, n1, t2x, t2y, t2c, FORM_QUAT, method, t_end, ground, rtol, atol, h_max,
+    fly_batch_serial(Y0, pw, kind, t1x, t1c, n1, t2x, t2y, t2c, FORM_QUAT, method, t_end, ground, rtol, atol, h_max,
                      max_steps, te, out_states, fins, summs)
     fin = fins[0]
     summ = summs[0]
     return (summ[0] > 0.5, summ[1], summ[2], fin[0], fin[1], fin[2], fin[3], fin[4], fin[5], summ[3],
             summ[5] > 0.5)
+
+
+@njit(cache=True)
+def fly_release(speed, spin, pitch, roll, aoa, height, wind_x, wind_y, wind_z, p, kind, t1x, t1c, n1, t2x,
+                t2y, t2c, method, t_end, ground, rtol, atol, h_max, max_steps):
+    """One release (:func:`~frisbee_gym.physics.frames.release_state_into`, angles in degrees) flown in a
+    uniform wind with :func:`fly_state`; the same return."""
+    y0 = np.empty(13)
+    release_state_into(speed, spin, pitch, roll, aoa, height, 0.0, y0)
+    return fly_state(y0, wind_x, wind_y, wind_z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, method, t_end, ground, rtol,
+                     atol, h_max, max_steps)
