@@ -149,8 +149,8 @@ class ArmThrowEnv(gym.Env):
     shaping_gamma=1.0, observe_potential=False, action_mode="torque", residual_fraction=0.25,
     residual_release_bias=0.9)``.
     ``release_alpha_range_deg`` = (low, high), e.g. (-10, 30), the P&C tables' measured range: a release
-    outside it fails instead of flying. Off by default; agents trained without it release at -40 to
-    -63 deg, where the tables are held at their end values (CD = 0.15 below -10 deg), see docs/arm.md.
+    outside it fails instead of flying. Off by default; raw-torque agents trained without it release at
+    -27 to -63 deg, where the tables are held at their end values (CD = 0.15 below -10 deg), see docs/arm.md.
     ``arm_model``: a name in :data:`frisbee_gym.arm.variants.ARM_MODELS` or an
     :class:`~frisbee_gym.arm.variants.ArmModel`: where the disc sits in the hand, the trunk's translation
     (direction, speed, IJ height) and the disc pivoting out of the fingers at release. The default,
@@ -162,7 +162,10 @@ class ArmThrowEnv(gym.Env):
     5 ms step: the hand-crafted throw's release speed, spin and distance agree with 8 substeps to 3e-7).
 
     ## Version History
-    * v0: initial version.
+    * v0: initial version. Since issue 11 the default ``arm_model`` is ``"measured-release"`` (the
+      ``torso_speed``, ``ij_height`` and ``stance_deg`` arguments moved into :class:`ArmModel`; the first
+      model is ``arm_model="rigid-grip"``), with target scaling on the configured ranges, ``info["hit"]``,
+      shaping, the observed potential and the residual action mode added.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
