@@ -107,6 +107,15 @@ def test_train_script_arm_handcrafted_if_the_arm_exists():
     assert np.isfinite(out["mean_reward"])
 
 
+def test_train_script_arm_target_mode():
+    pytest.importorskip("agents.arm")
+    out = train_script.run(
+        ["--env", "ArmThrow-v0", "--algo", "handcrafted", "--reward", "target", "--eval-episodes", "2", "--json"]
+    )
+    assert out["env_kwargs"]["reward"] == "target"
+    assert np.isfinite(out["mean_reward"]) and 0.0 <= out["env_means"]["hit"] <= 1.0
+
+
 def test_train_script_help_runs():
     res = subprocess.run(
         [sys.executable, str(ROOT / "train.py"), "--help"],
