@@ -1,0 +1,76 @@
+"""Frames of two ArmThrow-v0 throws side by side: the hand-crafted one and a trained SB3 policy.
+
+    python -m agents.arm_frames MODEL.zip OUT.png [--env-kwargs JSON] [--algo ppo|sac] [--seed 0]
+
+Runs one seeded episode of each (the same seed) and draws the thrower with the env's own picture
+(:func:`frisbee_gym.arm.draw.arm_rgb`, through ``render()``) at common times of the acceleration phase,
+up to each throw's release: one row per throw.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+import numpy as np
+
+
+def episode_frames(env: Any, policy: Any, seed: int, times: tuple[float, ...]) -> tuple[list, dict]:
+    """RGB frames of one episode at the steps nearest ``times`` (before release), and the last info."""
+    obs, _ = env.reset(seed=seed)
+    base = env.unwrapped
+    frames: dict[float, np.ndarray] = {}
+    info: dict[str, Any] = {}
+    while True:
+        for t in times:
+            if t not in frames and base._t >= t - 1e-9:
+                frames[t] = env.render()
+        a, _ = policy.predict(obs, deterministic=True)
+        obs, _, term, trunc, info = env.step(a)
+        if term or trunc:
+            break
+    return [frames.get(t) for t in times], info
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("model")
+    ap.add_argument("out")
+    ap.add_argument("--algo", default="ppo", choices=("ppo", "sac"))
+    ap.add_argument("--env-kwargs", type=json.loads, default={})
+    ap.add_argument("--seed", type=int, default=10_000)
+    args = ap.parse_args()
+
+    import gymnasium as gym
+    import stable_baselines3 as sb3
+
+    import frisbee_gym  # noqa: F401
+    from agents.arm import ArmHandcrafted
+    from frisbee_gym.envs.render import new_figure
+
+    times = (-0.30, -0.20, -0.10, -0.05, 0.0)
+    env_h = gym.make("ArmThrow-v0", render_mode="rgb_array")
+    rows = [("hand-crafted", *episode_frames(env_h, ArmHandcrafted(env_h), args.seed, times))]
+    env_l = gym.make("ArmThrow-v0", render_mode="rgb_array", **args.env_kwargs)
+    model = getattr(sb3, args.algo.upper()).load(args.model, device="cpu")
+    rows.append((f"{args.algo.upper()} {args.env_kwargs or ''}", *episode_frames(env_l, model, args.seed, times)))
+    fig = new_figure(1800, 520, dpi=100)
+    for r, (name, frames, info) in enumerate(rows):
+        for c, img in enumerate(frames):
+            ax = fig.add_subplot(len(rows), len(times), r * len(times) + c + 1)
+            ax.axis("off")
+            if img is None:
+                ax.text(0.5, 0.5, "released", ha="center", va="center")
+                continue
+            ax.imshow(img)
+            if c == 0:
+                ax.set_title(f"{name}: {info.get('release_speed', float('nan')):.1f} m/s, "
+                             f"{info.get('release_spin', float('nan')):+.0f} rad/s, "
+                             f"{info.get('landing_x', float('nan')):.1f} m", fontsize=8, loc="left")
+    fig.tight_layout()
+    fig.savefig(args.out)
+
+
+if __name__ == "__main__":
+    main()
