@@ -44,10 +44,10 @@ def main() -> None:
 
     import gymnasium as gym
     import stable_baselines3 as sb3
+    from frisbee_gym.envs.render import new_figure
 
     import frisbee_gym  # noqa: F401
     from agents.arm import ArmHandcrafted
-    from frisbee_gym.envs.render import new_figure
 
     times = (-0.30, -0.20, -0.10, -0.05, 0.0)
     env_h = gym.make("ArmThrow-v0", render_mode="rgb_array")

@@ -44,7 +44,8 @@ def _best(fn: Any, n: int) -> float:
 def _kernel_call(y0: np.ndarray, grid: np.ndarray) -> Any:
     model = get_model("potts-crowther")
     P = param_matrix(model)
-    tabs = tables_for(model).as_tuple()
+    km = kernels.KernelModel(model.kind_code, *tables_for(model).as_tuple())
+    cfg = kernels.Integration(kernels.FORM_QUAT, kernels.METHOD_ARK3, 30.0, True, 3e-3, 3e-4, 0.5, MAX_STEPS)
     te = grid[None, :].copy()
     out_states = np.empty((1, te.shape[1], 13))
     out_final = np.empty((1, 13))
@@ -52,8 +53,7 @@ def _kernel_call(y0: np.ndarray, grid: np.ndarray) -> Any:
     Y0 = y0[None, :].copy()
 
     def call() -> None:
-        kernels.fly_batch_serial(Y0, P, 1, *tabs, kernels.FORM_QUAT, kernels.METHOD_ARK3, 30.0, True, 3e-3, 3e-4,
-                                 0.5, MAX_STEPS, te, out_states, out_final, out_summary)
+        kernels.fly_batch_serial(Y0, P, km, cfg, te, out_states, out_final, out_summary)
 
     return call
 

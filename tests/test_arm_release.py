@@ -139,23 +139,6 @@ def test_bad_hand_states_are_rejected():
         hand_to_flight(HandState(**ok), stance_deg=float("inf"))
 
 
-def test_prepared_single_flight_is_simulate_batch_bit_for_bit():
-    """SingleFlight makes simulate_batch's own kernel call for N = 1: the same landing to the last bit."""
-    from frisbee_gym.arm.flight import SingleFlight
-    from frisbee_gym.envs.arm_throw import FLIGHT_INTEGRATOR
-    from frisbee_gym.physics import simulate_batch
-
-    fl = SingleFlight(model="potts-crowther", t_end=15.0, **FLIGHT_INTEGRATOR)
-    for rel in (Release(14.0, 50.0, 11.0, 0.0, 5.0, 1.0), Release(9.6, 25.0, 11.8, 0.3, 7.5, 1.06),
-                Release(3.0, -20.0, -30.0, 40.0, -50.0, 0.5)):
-        y0 = release_state(rel)
-        land = fl.fly(y0)
-        ref = simulate_batch(y0[None], model="potts-crowther", t_end=15.0, **FLIGHT_INTEGRATOR)
-        assert land.landed == bool(ref.landed[0])
-        assert land.x == ref.final_state[0, 0] and land.y == ref.final_state[0, 1]
-        assert land.flight_time == ref.flight_time_s[0]
-
-
 def test_compiled_release_from_the_arm_state_is_hand_to_flight():
     """The env's one-call release (kinematics + conversion + pivot) equals hand_state -> hand_to_flight."""
     from frisbee_gym.arm.kinematics import joint_profile

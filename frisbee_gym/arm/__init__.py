@@ -9,7 +9,6 @@
   disc pivoting out of the fingers.
 * :mod:`.variants`: the switchable release geometry (:class:`~.variants.ArmModel`) and its calibration.
 * :mod:`.control`: the computed-torque law that tracks the measured throw.
-* :mod:`.flight`: one released disc flown with a prepared kernel call.
 
 Importing this package imports nothing heavy; the submodules compile on first use.
 """

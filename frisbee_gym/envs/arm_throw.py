@@ -14,7 +14,6 @@ import numpy as np
 from gymnasium import spaces
 
 from frisbee_gym.arm.control import ComputedTorque
-from frisbee_gym.arm.flight import Landing, SingleFlight
 from frisbee_gym.arm.kinematics import acceleration_start, joint_profile, torso_state
 from frisbee_gym.arm.model import hand_state
 from frisbee_gym.arm.params import IA_DISC, ID_DISC, MASS_DISC
@@ -32,7 +31,9 @@ from frisbee_gym.arm.step import (
     release_state,
 )
 from frisbee_gym.arm.variants import ArmModel, arm_setup
-from frisbee_gym.envs.targets import check_range, draw_target, scale_target, target_reward
+from frisbee_gym.envs.frisbee_throw import FLIGHT_INTEGRATOR
+from frisbee_gym.envs.targets import TargetSpec
+from frisbee_gym.physics import Flyer, ReleaseOutcome
 
 DEG = math.pi / 180.0
 # Per-joint torque limits, N m: the thesis's peaks (Sec. 4.4.3: 34 horizontal adduction, 36 adduction,
@@ -65,10 +66,6 @@ _FAILURES = {FAIL_NONFINITE: "non-finite arm state", FAIL_HYPEREXTENSION: "elbow
 _RELEASE_FAILURES = {1: "release: the hand state is not finite", 2: "release: below the ground"}
 _RELEASE_KEYS = tuple(f"release_{k}" for k in SUMMARY_FIELDS)
 
-
-#: The flight after release is flown like FrisbeeThrow-v0's (IMEX ``ark3`` at rtol 3e-3: landing within
-#: 2 cm of the converged solution for 99 % of random releases, docs/envs.md).
-FLIGHT_INTEGRATOR = {"method": "ark3", "rtol": 3e-3, "atol": 3e-4}
 
 class ArmThrowEnv(gym.Env):
     """Throw a disc backhand with a seven-segment arm driven by joint torques.
@@ -186,11 +183,11 @@ class ArmThrowEnv(gym.Env):
         hyperextension_deg: float = 5.0,
         range_tolerance_deg: float = 20.0,
         reward: str = "distance",
-        target_x_range: tuple[float, float] = (15.0, 45.0),
-        target_y_range: tuple[float, float] = (-8.0, 8.0),
-        miss_weight: float = 1.0,
-        hit_radius: float = 2.0,
-        hit_bonus: float = 10.0,
+        target_x_range: tuple[float, float] = TargetSpec.x_range,
+        target_y_range: tuple[float, float] = TargetSpec.y_range,
+        miss_weight: float = TargetSpec.miss_weight,
+        hit_radius: float = TargetSpec.hit_radius,
+        hit_bonus: float = TargetSpec.hit_bonus,
         model: str = "potts-crowther",
         flight_t_end: float = 15.0,
         release_alpha_range_deg: tuple[float, float] | None = None,
@@ -238,8 +235,10 @@ class ArmThrowEnv(gym.Env):
         self.torque_limits = lim
         self.joint_ranges = rng * DEG
         self.reward_mode = reward
-        self.target_x_range = check_range("target_x_range", target_x_range)
-        self.target_y_range = check_range("target_y_range", target_y_range)
+        self._targets = TargetSpec(x_range=target_x_range, y_range=target_y_range, hit_radius=hit_radius,
+                                   hit_bonus=hit_bonus, miss_weight=miss_weight)
+        self.target_x_range = self._targets.x_range
+        self.target_y_range = self._targets.y_range
         self.shaping = bool(shaping)
         self.shaping_gamma = float(shaping_gamma)
         self.observe_potential = bool(observe_potential)
@@ -290,7 +289,7 @@ class ArmThrowEnv(gym.Env):
         self._grip = np.ascontiguousarray(self.setup.grip, dtype=float)
         self._grip_normal = self._grip[:, 2].copy()
         self._stance_cs = (math.cos(math.radians(self.stance_deg)), math.sin(math.radians(self.stance_deg)))
-        self._flight = SingleFlight(model=model, t_end=self.flight_t_end, **FLIGHT_INTEGRATOR)
+        self._flight = Flyer(model=model, t_end=self.flight_t_end, **FLIGHT_INTEGRATOR)
         self._y13 = np.empty(13)
         self._summ = np.empty(N_SUMMARY)
         self._ref0 = self.reference(self.t0)
@@ -301,7 +300,7 @@ class ArmThrowEnv(gym.Env):
         self._obs32 = self._obs_full[:N_OBS]
         self._phi = 0.0  # the potential of the current state (0 unless shaping or observed)
         self._need_phi = self.shaping or self.observe_potential
-        self._cached: tuple[int, str | None, Landing | None] | None = None  # (step, failure, landing) of Phi
+        self._cached: tuple[int, str | None, ReleaseOutcome | None] | None = None  # (step, failure, landing) of Phi
         self._law = ComputedTorque(reference=self.reference, torso=self.torso, dp=self._dp, dt=self.dt)
         self._act = np.zeros(7)
         self._par = self._pack()
@@ -314,7 +313,8 @@ class ArmThrowEnv(gym.Env):
 
     def _obs_tail(self) -> tuple[float, float]:
         if self.reward_mode == "target":
-            return scale_target(self._target, self.target_x_range, self.target_y_range)
+            tx, ty = self._targets.observe(self._target).tolist()
+            return tx, ty
         return 0.0, 0.0
 
     # --- helpers ---------------------------------------------------------------------------------
@@ -333,7 +333,7 @@ class ArmThrowEnv(gym.Env):
             self._obs_full[N_OBS] = min(max(self._phi / _POTENTIAL_SCALE, -_POTENTIAL_HIGH), _POTENTIAL_HIGH)
         return self._obs_full.copy()
 
-    def _fly_now(self) -> tuple[str | None, Landing | None]:
+    def _fly_now(self) -> tuple[str | None, ReleaseOutcome | None]:
         """Release from the current state (into ``_y13``, ``_summ``) and fly it: (failure or None, landing)."""
         p = self.torso
         cs, ss = self._stance_cs
@@ -346,24 +346,23 @@ class ArmThrowEnv(gym.Env):
                 failure = f"release: release alpha {self._summ[5]:.1f} deg outside [{lo:g}, {hi:g}] deg"
         if failure is not None:
             return failure, None
-        land = self._flight.fly(self._y13)
-        if not (land.landed and math.isfinite(land.x) and math.isfinite(land.y)):
+        land = self._flight.fly_state(self._y13)
+        if not (land.landed and not land.failed and math.isfinite(land.landing_x) and math.isfinite(land.landing_y)):
             return "release: the flight did not land", None
         return None, land
 
-    def _flight_parts(self, failure: str | None, land: Landing | None, parts: dict[str, float]) -> float:
+    def _flight_parts(self, failure: str | None, land: ReleaseOutcome | None, parts: dict[str, float]) -> float:
         """Write the release's reward parts into ``parts``; returns their sum (the release's value)."""
         if failure is not None or land is None:
             parts["reward_fail"] = -self.fail_penalty
             return -self.fail_penalty
         if self.reward_mode == "target":
-            _, _, r_miss, r_hit = target_reward(land.x, land.y, self._target, miss_weight=self.miss_weight,
-                                                hit_radius=self.hit_radius, hit_bonus=self.hit_bonus)
-            parts["reward_miss"] = r_miss
-            parts["reward_hit"] = r_hit
-            return r_miss + r_hit
-        parts["reward_distance"] = land.x
-        return land.x
+            sc = self._targets.score(land.landing_x, land.landing_y, self._target[0], self._target[1])
+            parts["reward_miss"] = float(sc["reward_miss"])
+            parts["reward_hit"] = float(sc["reward_hit"])
+            return parts["reward_miss"] + parts["reward_hit"]
+        parts["reward_distance"] = land.landing_x
+        return land.landing_x
 
     def potential(self) -> float:
         """The potential of the current state: the reward a release now would pay (one flight).
@@ -380,7 +379,7 @@ class ArmThrowEnv(gym.Env):
         q = ref[:, 0] + self.np_random.uniform(-self.start_noise, self.start_noise, 6)
         u = ref[:, 1] + self.np_random.uniform(-self.start_rate_noise, self.start_rate_noise, 6)
         if self.reward_mode == "target":
-            self._target = draw_target(self.np_random, self.target_x_range, self.target_y_range)
+            self._target = self._targets.draw(self.np_random)
         self._y = np.concatenate([q, u, [0.0]])
         self._t = self.t0
         self._steps = 0
@@ -473,12 +472,11 @@ class ArmThrowEnv(gym.Env):
         else:
             for k, x in zip(_RELEASE_KEYS, self._summ.tolist(), strict=True):
                 info[k] = x
-            info.update(landing_x=land.x, landing_y=land.y, flight_time=land.flight_time)
+            info.update(landing_x=land.landing_x, landing_y=land.landing_y, flight_time=land.flight_time_s)
             if self.reward_mode == "target":
-                miss, hit, _, _ = target_reward(land.x, land.y, self._target, miss_weight=self.miss_weight,
-                                                hit_radius=self.hit_radius, hit_bonus=self.hit_bonus)
-                info.update(target_x=float(self._target[0]), target_y=float(self._target[1]), miss_distance=miss,
-                            hit=hit)
+                sc = self._targets.score(land.landing_x, land.landing_y, self._target[0], self._target[1])
+                info.update(target_x=float(self._target[0]), target_y=float(self._target[1]),
+                            miss_distance=float(sc["miss_distance"]), hit=bool(sc["hit"]))
         if self._need_phi:
             self._phi = 0.0
             info["potential"] = 0.0

@@ -50,11 +50,11 @@ class ThrowTask:
     roll_range: tuple[float, float] = (-30.0, 30.0)
     aoa_range: tuple[float, float] = (-10.0, 20.0)
     release_height: float = 1.0
-    target_x_range: tuple[float, float] = (15.0, 45.0)
-    target_y_range: tuple[float, float] = (-8.0, 8.0)
-    hit_radius: float = 2.0
-    hit_bonus: float = 10.0
-    miss_weight: float = 1.0
+    target_x_range: tuple[float, float] = TargetSpec.x_range
+    target_y_range: tuple[float, float] = TargetSpec.y_range
+    hit_radius: float = TargetSpec.hit_radius
+    hit_bonus: float = TargetSpec.hit_bonus
+    miss_weight: float = TargetSpec.miss_weight
     wind: Any = None
     wind_speed_range: tuple[float, float] = (0.0, 5.0)
     release_noise: tuple[float, float, float, float, float] = (0.0, 0.0, 0.0, 0.0, 0.0)

@@ -86,29 +86,3 @@ class TargetSpec:
         return {"miss_distance": miss, "hit": hit, "reward_miss": -self.miss_weight * miss,
                 "reward_hit": np.where(hit, self.hit_bonus, 0.0)}
 
-
-# ArmThrow-v0's call sites (scalar in, scalar out), on the one home above.
-
-
-def check_range(name: str, r: tuple[float, float]) -> tuple[float, float]:
-    """A validated (low, high) range with low <= high, both finite (:func:`check_pair`)."""
-    return check_pair(name, r)
-
-
-def draw_target(rng: np.random.Generator, x_range: tuple[float, float], y_range: tuple[float, float]) -> np.ndarray:
-    """A target (2,) uniform on ``x_range`` x ``y_range`` (m) (:meth:`TargetSpec.draw`)."""
-    return TargetSpec(x_range=x_range, y_range=y_range).draw(rng)
-
-
-def scale_target(target: np.ndarray, x_range: tuple[float, float], y_range: tuple[float, float]) -> tuple[float, float]:
-    """The target mapped to [-1, 1] on its configured ranges (:meth:`TargetSpec.observe`)."""
-    s = TargetSpec(x_range=x_range, y_range=y_range).observe(np.asarray(target, float))
-    return float(s[0]), float(s[1])
-
-
-def target_reward(landing_x: float, landing_y: float, target: np.ndarray, *, miss_weight: float,
-                  hit_radius: float, hit_bonus: float) -> tuple[float, bool, float, float]:
-    """``(miss, hit, reward_miss, reward_hit)`` of a landing (:meth:`TargetSpec.score`)."""
-    spec = TargetSpec(hit_radius=hit_radius, hit_bonus=hit_bonus, miss_weight=miss_weight)
-    sc = spec.score(landing_x, landing_y, float(target[0]), float(target[1]))
-    return float(sc["miss_distance"]), bool(sc["hit"]), float(sc["reward_miss"]), float(sc["reward_hit"])

@@ -113,6 +113,11 @@ def _kind(model: AeroModel, P: np.ndarray) -> int:
     return int(model.kind_code) | (kernels.KIND_EXTRA if extra else 0)
 
 
+def _kernel_model(model: AeroModel, P: np.ndarray) -> kernels.KernelModel:
+    """The model as the kernels read it, for parameter rows ``P`` (n, N_PARAMS)."""
+    return kernels.KernelModel(_kind(model, P), *tables_for(model).as_tuple())
+
+
 def _check_initial(Y0: np.ndarray, ground: bool) -> np.ndarray:
     Y0 = np.array(Y0, dtype=float, ndmin=2, order="C")  # a private copy
     if Y0.ndim != 2 or Y0.shape[1] != 13:
@@ -250,12 +255,11 @@ def simulate_batch(
     out_states = np.empty((n if M else 1, M, 13))
     out_final = np.empty((n, 13))
     out_summary = np.empty((n, 6))
-    tabs = tables_for(model).as_tuple()
     use_parallel = (n >= PARALLEL_MIN) if parallel is None else bool(parallel)
     kern = kernels.fly_batch_parallel if use_parallel else kernels.fly_batch_serial
     meth = kernels.METHOD_ARK3 if method == "ark3" else kernels.METHOD_DP5
-    kern(Yi, P, _kind(model, P), *tabs, form, meth, t_end, bool(ground), float(rtol), float(atol), float(h_max),
-         MAX_STEPS, te, out_states, out_final, out_summary)
+    cfg = kernels.Integration(form, meth, t_end, bool(ground), float(rtol), float(atol), float(h_max), MAX_STEPS)
+    kern(Yi, P, _kernel_model(model, P), cfg, te, out_states, out_final, out_summary)
     states = None
     if M:
         states = _from_internal(out_states, formulation)
@@ -339,7 +343,7 @@ def simulate(
         n_rhs=int(res.n_rhs[0]), n_steps=int(res.n_steps[0]), model=model.name, formulation=formulation,
         loads=aero_loads(states, params=P, model=model) if loads else None,
         message="landed" if landed else ("integration failed" if res.failed[0] else "reached t_end"),
-        aero=(P, _kind(model, P), *tables_for(model).as_tuple()),
+        aero=(P, _kernel_model(model, P)),
     )
 
 
@@ -356,7 +360,7 @@ def aero_loads(states: np.ndarray, params: np.ndarray | None = None,
     states = np.ascontiguousarray(np.atleast_2d(np.asarray(states, dtype=float)))
     P = param_matrix(model, disc, air) if params is None else _check_params(params, states.shape[0])
     out = np.empty((states.shape[0], 14))
-    kernels.loads_quat(states, P, _kind(model, P), *tables_for(model).as_tuple(), out)
+    kernels.loads_quat(states, P, _kernel_model(model, P), out)
     return {
         "alpha": out[:, 0], "spin_parameter": out[:, 1], "lift": out[:, 2], "drag": out[:, 3],
         "roll_moment": out[:, 4], "pitch_moment": out[:, 5], "spin_moment": out[:, 6],
@@ -399,8 +403,8 @@ def aero_coefficients(alpha: np.ndarray | Sequence[float] | float, *, model: Aer
     P = param_matrix(model, disc, air)
     wspin = 2.0 * float(speed) * float(spin_parameter) / P[0, PARAM_INDEX["diameter"]]
     out = np.empty((body.size, 5))
-    kernels.coefficient_curves(np.ascontiguousarray(body), float(spin_parameter), wspin, P[0], _kind(model, P),
-                               *tables_for(model).as_tuple(), out)
+    kernels.coefficient_curves(np.ascontiguousarray(body), float(spin_parameter), wspin, P[0],
+                               _kernel_model(model, P), out)
     sign = np.where(flipped.ravel(), -1.0, 1.0)
     shape = a.shape
     return {
@@ -459,9 +463,9 @@ class Flyer:
                 raise ValueError(f"{name} must be a positive number, got {v!r}")
         P = _param_row(model, self.disc or _default_disc(), self.air or _default_air())
         meth = kernels.METHOD_ARK3 if self.method == "ark3" else kernels.METHOD_DP5
-        tail = (meth, float(self.t_end), bool(self.ground), float(self.rtol), float(self.atol), float(h_max),
-                MAX_STEPS)
-        object.__setattr__(self, "_call", (P, _kind(model, P[None, :]), *tables_for(model).as_tuple(), *tail))
+        cfg = kernels.Integration(kernels.FORM_QUAT, meth, float(self.t_end), bool(self.ground), float(self.rtol),
+                                  float(self.atol), float(h_max), MAX_STEPS)
+        object.__setattr__(self, "_call", (P, _kernel_model(model, P[None, :]), cfg))
 
     def fly_release(self, speed: float, spin: float, pitch: float, roll: float, aoa: float, height: float = 1.0,
                     wind: Sequence[float] | None = None) -> ReleaseOutcome:

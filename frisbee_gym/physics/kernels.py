@@ -29,6 +29,7 @@ Two integrators:
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
@@ -41,11 +42,42 @@ from .coefficients import (
     EXTRA_START,
     EXTRA_V_REF,
     KIND_LINEAR,
+    PARAM_INDEX,
     POST_STALL_BLEND_HI,
     POST_STALL_BLEND_LO,
     XCP_PLATE,
 )
 from .frames import normalize_quaternion, release_state_into
+
+
+class KernelModel(NamedTuple):
+    """The coefficient model as the kernels read it: the kind code (``coefficients.KIND_*``, plus
+    :data:`KIND_EXTRA` when extra-force terms are set) and the P&C tables
+    (:class:`~frisbee_gym.physics.coefficients.SplineTables`; placeholders for linear models)."""
+
+    kind: int
+    t1x: np.ndarray
+    t1c: np.ndarray
+    n1: np.ndarray
+    t2x: np.ndarray
+    t2y: np.ndarray
+    t2c: np.ndarray
+
+
+class Integration(NamedTuple):
+    """How the kernels integrate: formulation (:data:`FORM_QUAT`/``FORM_EULER``), method
+    (:data:`METHOD_DP5`/``METHOD_ARK3``), stop time (s), stop at the ground, tolerances, largest step (s)
+    and the step cap."""
+
+    form: int
+    method: int
+    t_end: float
+    ground: bool
+    rtol: float
+    atol: float
+    h_max: float
+    max_steps: int
+
 
 FORM_QUAT = 0
 FORM_EULER = 1
@@ -57,9 +89,11 @@ METHOD_ARK3 = 1
 #: internal state of the gyroscopic split (METHOD_ARK3), see :func:`rhs_split`
 N_SPLIT = 15
 
-# Parameter columns (see coefficients.PARAM_NAMES)
-_CLO, _CLA, _CDO, _CDA, _CMO, _CMA, _CRR, _CMQ, _CRP, _CNR = range(10)
-_M, _IA, _ID, _AREA, _DIAM, _RHO, _G, _WX, _WY, _WZ, _WZ0, _WZREF = range(10, 22)
+# Parameter columns, by name from coefficients.PARAM_INDEX (compile-time constants to numba)
+_CLO, _CLA, _CDO, _CDA, _CMO, _CMA, _CRR, _CMQ, _CRP, _CNR = (PARAM_INDEX[k] for k in (
+    "CLo", "CLa", "CDo", "CDa", "CMo", "CMa", "CRr", "CMq", "CRp", "CNr"))
+_M, _IA, _ID, _AREA, _DIAM, _RHO, _G, _WX, _WY, _WZ, _WZ0, _WZREF = (PARAM_INDEX[k] for k in (
+    "mass", "Ia", "Id", "area", "diameter", "rho", "g", "wind_x", "wind_y", "wind_z", "wind_z0", "wind_zref"))
 _X0 = EXTRA_START
 
 _TINY = 1e-12
@@ -183,7 +217,7 @@ def _smoothstep(s):
 
 
 @njit(cache=True, inline="always")
-def coefficients(alpha, S, wspin, p, kind, t1x, t1c, n1, t2x, t2y, t2c):
+def coefficients(alpha, S, wspin, p, km):
     """The aerodynamic coefficients at angle of attack ``alpha`` in [-pi/2, pi/2] (rad; > 0 = air from
     below) and spin parameter ``S`` (AdvR), for every attitude (docs/physics.md, "Outside the measured
     range").
@@ -197,15 +231,15 @@ def coefficients(alpha, S, wspin, p, kind, t1x, t1c, n1, t2x, t2y, t2c):
     """
     inside = ALPHA_LO <= alpha <= ALPHA_HI
     a_b = alpha if inside else (ALPHA_HI if alpha > ALPHA_HI else ALPHA_LO)  # the range end nearest
-    if (kind & 7) != KIND_LINEAR:
-        CL, CD, CM, dCL, dCD, dCM = _spline3(a_b, t1x, t1c, n1)  # slopes unused (and dropped) inside
+    if (km.kind & 7) != KIND_LINEAR:
+        CL, CD, CM, dCL, dCD, dCM = _spline3(a_b, km.t1x, km.t1c, km.n1)  # slopes unused (and dropped) inside
         # CRr(alpha, AdvR), interp2 spline. Mirror symmetry makes the roll moment odd in spin; below
         # the first measured spin row (AdvR = 0.17) it is faded linearly to zero at zero spin, so it
         # stays continuous (the table's AdvR = 0 row, |CRr| <= 0.002, contradicts that symmetry).
         Sa = abs(S)
-        Croll = _spline2(alpha, Sa, t2x, t2y, t2c)
-        if Sa < t2y[1]:
-            Croll *= Sa / t2y[1]
+        Croll = _spline2(alpha, Sa, km.t2x, km.t2y, km.t2c)
+        if Sa < km.t2y[1]:
+            Croll *= Sa / km.t2y[1]
         if S < 0.0:
             Croll = -Croll
     else:
@@ -267,7 +301,7 @@ def wind_scale(h, p):
 
 
 @njit(cache=True, inline="always")
-def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag):
+def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, km, diag):
     """Aerodynamic force and moment on the disc (Hummel 2003, App. B ``discfltEOM.m``).
 
     Inputs are in one right-handed frame (any: the expressions are covariant): the velocity relative to
@@ -326,7 +360,7 @@ def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y,
     qdyn = 0.5 * p[_RHO] * vmag * vmag
     S = d * wspin / (2.0 * vmag)  # AdvR, spin parameter (App. A)
 
-    CL, CD, CM, Croll, w = coefficients(alpha, S, wspin, p, kind, t1x, t1c, n1, t2x, t2y, t2c)
+    CL, CD, CM, Croll, w = coefficients(alpha, S, wspin, p, km)
 
     # extra force coefficients (effects the thesis lacks; zero in the presets)
     if vmag > 0.0:
@@ -336,7 +370,7 @@ def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y,
     dC0 = 0.0
     dC1 = 0.0
     dC2 = 0.0
-    for ax_i in range(3 if kind & KIND_EXTRA else 0):
+    for ax_i in range(3 if km.kind & KIND_EXTRA else 0):
         b = _X0 + 8 * ax_i
         s_ = (p[b] + p[b + 1] * alpha + p[b + 2] * alpha * alpha + p[b + 3] * S + p[b + 4] * S * alpha
               + p[b + 5] * S * S + p[b + 6] * vinv + p[b + 7] * vinv * vinv)
@@ -391,7 +425,7 @@ def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y,
 
 
 @njit(cache=True, inline="always")
-def rhs_quat(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
+def rhs_quat(y, p, km, diag, out):
     """Singularity-free Newton-Euler equations in the public frame (the default formulation)."""
     qw, qx, qy, qz = y[6], y[7], y[8], y[9]
     qn = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
@@ -413,7 +447,7 @@ def rhs_quat(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
     ws = wind_scale(y[2], p)
     Fx, Fy, Fz, Mx, My, Mz = aero(
         y[3] - ws * p[_WX], y[4] - ws * p[_WY], y[5] - p[_WZ], -r02, -r12, -r22, wx, wy, wz,
-        p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag,
+        p, km, diag,
     )
     m = p[_M]
     out[0] = y[3]
@@ -445,7 +479,7 @@ def rhs_quat(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
 
 
 @njit(cache=True, inline="always")
-def rhs_euler(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
+def rhs_euler(y, p, km, diag, out):
     """The thesis's 12-state equations exactly as App. B ``discfltEOM.m`` (thesis frame, z down)."""
     f = y[6]
     th = y[7]
@@ -471,7 +505,7 @@ def rhs_euler(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
     ws = wind_scale(-y[2], p)
     Fx, Fy, Fz, Mx, My, Mz = aero(
         y[3] - ws * p[_WX], y[4] + ws * p[_WY], y[5] + p[_WZ], c3x, c3y, c3z, wx, wy, wz,
-        p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag,
+        p, km, diag,
     )
     m = p[_M]
     Ia = p[_IA]
@@ -496,11 +530,11 @@ def rhs_euler(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
 
 
 @njit(cache=True, inline="always")
-def _rhs(form, y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
+def _rhs(form, y, p, km, diag, out):
     if form == FORM_QUAT:
-        rhs_quat(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out)
+        rhs_quat(y, p, km, diag, out)
     else:
-        rhs_euler(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out)
+        rhs_euler(y, p, km, diag, out)
 
 
 @njit(cache=True, inline="always")
@@ -598,14 +632,15 @@ def _summary(out, landed, t, peak, n_rhs, steps, failed, max_steps):
 
 
 @njit(cache=True)
-def fly(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, atol, h_max, max_steps,
-        teval, out_states, out_final, out_summary):
+def fly(y0, p, km, cfg, teval, out_states, out_final, out_summary):
     """Integrate one flight with Dormand-Prince 5(4) and cubic-Hermite dense output.
 
     ``teval`` must be ascending with NaNs only at the end; ``out_states[k]`` receives the state at
     ``teval[k]`` (held at the landing state once landed). ``out_summary`` receives
     ``[landed, t_final, peak_height, n_rhs, n_steps, failed]``.
     """
+    form, t_end, ground, rtol, atol, h_max, max_steps = (cfg.form, cfg.t_end, cfg.ground, cfg.rtol, cfg.atol,
+                                                         cfg.h_max, cfg.max_steps)
     n = 13 if form == FORM_QUAT else 12
     zsign = 1.0 if form == FORM_QUAT else -1.0  # height = zsign * y[2]
     y = np.empty(13)
@@ -624,7 +659,7 @@ def fly(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, ato
     n_teval = teval.shape[0]
     t = 0.0
     it = _fill_from(teval, 0, 0.0, out_states, y)
-    _rhs(form, y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k1)
+    _rhs(form, y, p, km, diag, k1)
     n_rhs = 1
     peak = zsign * y[2]
     landed = False
@@ -644,7 +679,7 @@ def fly(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, ato
             if st == 6:
                 for k in range(n):
                     ynew[k] = ytmp[k]
-            _rhs(form, ytmp, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, K[st])
+            _rhs(form, ytmp, p, km, diag, K[st])
         n_rhs += 6
         err = 0.0
         finite = True
@@ -708,7 +743,7 @@ def fly(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, ato
 
 
 @njit(cache=True, inline="always")
-def rhs_split(z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, out):
+def rhs_split(z, p, km, out):
     """The quaternion form's physics in gyroscopic-split variables (public frame), for METHOD_ARK3.
 
     State ``z`` (N_SPLIT = 15): ``[x y z vx vy vz | qc (4) | wp (3) | s | gamma]``. ``qc`` is the attitude
@@ -740,7 +775,7 @@ def rhs_split(z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, out):
     ws = wind_scale(z[2], p)
     Fx, Fy, Fz, Mx, My, Mz = aero(
         z[3] - ws * p[_WX], z[4] - ws * p[_WY], z[5] - p[_WZ], -nx, -ny, -nz, px + s * nx, py + s * ny, pz + s * nz,
-        p, kind, t1x, t1c, n1, t2x, t2y, t2c, np.empty(0),
+        p, km, np.empty(0),
     )
     m = p[_M]
     Ia = p[_IA]
@@ -822,8 +857,7 @@ def _from_split(z, y):
 
 
 @njit(cache=True)
-def fly_ark(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, t_end, ground, rtol, atol, h_max, max_steps,
-            teval, out_states, out_final, out_summary):
+def fly_ark(y0, p, km, cfg, teval, out_states, out_final, out_summary):
     """Integrate one flight (public 13-state in and out) with IMEX ARK3(2)4L[2]SA on :func:`rhs_split`.
 
     Stage i solves ``Z_i = R_i + h g Omega(Z_i) n(Z_i) x wp_i`` for ``wp_i`` only; ``n`` and ``Omega``
@@ -831,6 +865,7 @@ def fly_ark(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, t_end, ground, rtol, atol,
     ``(I - a [n x])^-1 b = (b + a n x b + a^2 (n . b) n) / (1 + a^2)``. Dense output, landing and outputs
     as :func:`fly` (cubic Hermite on the split state, mapped back to the public state).
     """
+    t_end, ground, rtol, atol, h_max, max_steps = cfg.t_end, cfg.ground, cfg.rtol, cfg.atol, cfg.h_max, cfg.max_steps
     ns = N_SPLIT
     z = np.empty(ns)
     znew = np.empty(ns)
@@ -844,7 +879,7 @@ def fly_ark(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, t_end, ground, rtol, atol,
     n_teval = teval.shape[0]
     t = 0.0
     it = _fill_from(teval, 0, 0.0, out_states, y0)
-    nx, ny, nz, om = rhs_split(z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, FE[0])
+    nx, ny, nz, om = rhs_split(z, p, km, FE[0])
     _gyro_term(z, nx, ny, nz, om, FI[0])
     for k in range(ns):
         fz[k] = FE[0, k] + FI[0, k]
@@ -872,7 +907,7 @@ def fly_ark(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, t_end, ground, rtol, atol,
             zt[10] = (bx + a * (my * bz - mz * by) + nb * mx) * inv
             zt[11] = (by + a * (mz * bx - mx * bz) + nb * my) * inv
             zt[12] = (bz + a * (mx * by - my * bx) + nb * mz) * inv
-            nx, ny, nz, om = rhs_split(zt, p, kind, t1x, t1c, n1, t2x, t2y, t2c, FE[st])
+            nx, ny, nz, om = rhs_split(zt, p, km, FE[st])
             _gyro_term(zt, nx, ny, nz, om, FI[st])
         n_rhs += 3
         err = 0.0
@@ -906,7 +941,7 @@ def fly_ark(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, t_end, ground, rtol, atol,
         znew[11] -= drift * my
         znew[12] -= drift * mz
         znew[13] += drift
-        nx, ny, nz, om = rhs_split(znew, p, kind, t1x, t1c, n1, t2x, t2y, t2c, FE[0])
+        nx, ny, nz, om = rhs_split(znew, p, km, FE[0])
         _gyro_term(znew, nx, ny, nz, om, FI[0])
         n_rhs += 1
         for k in range(ns):
@@ -942,42 +977,36 @@ def fly_ark(y0, p, kind, t1x, t1c, n1, t2x, t2y, t2c, t_end, ground, rtol, atol,
     _summary(out_summary, landed, t, peak, n_rhs, steps, failed, max_steps)
 
 
+@njit(cache=True, inline="always")
+def _fly_row(i, Y0, P, km, cfg, TE, out_states, out_final, out_summary):
+    """Fly row ``i`` of ``Y0`` (N, 13): parameter rows ``P`` (1 or N), the model ``km``
+    (:class:`KernelModel`), settings ``cfg`` (:class:`Integration`), sample times ``TE`` (1 or N, M)."""
+    ii = np.int64(i)
+    ip = ii if P.shape[0] > 1 else np.int64(0)
+    ie = ii if TE.shape[0] > 1 else np.int64(0)
+    io = ii if out_states.shape[0] > 1 else np.int64(0)
+    if cfg.method == METHOD_ARK3:
+        fly_ark(Y0[i], P[ip], km, cfg, TE[ie], out_states[io], out_final[i], out_summary[i])
+    else:
+        fly(Y0[i], P[ip], km, cfg, TE[ie], out_states[io], out_final[i], out_summary[i])
+
+
+@njit(cache=True)
+def fly_batch_serial(Y0, P, km, cfg, TE, out_states, out_final, out_summary):
+    """Every row of ``Y0`` on this core (:func:`_fly_row`)."""
+    for i in range(Y0.shape[0]):
+        _fly_row(i, Y0, P, km, cfg, TE, out_states, out_final, out_summary)
+
+
 @njit(cache=True, parallel=True)
-def fly_batch_parallel(Y0, P, kind, t1x, t1c, n1, t2x, t2y, t2c, form, method, t_end, ground, rtol, atol,
-                       h_max, max_steps, TE, out_states, out_final, out_summary):
-    N = Y0.shape[0]
-    for i in prange(N):
-        ii = np.int64(i)
-        ip = ii if P.shape[0] > 1 else np.int64(0)
-        ie = ii if TE.shape[0] > 1 else np.int64(0)
-        io = ii if out_states.shape[0] > 1 else np.int64(0)
-        if method == METHOD_ARK3:
-            fly_ark(Y0[i], P[ip], kind, t1x, t1c, n1, t2x, t2y, t2c, t_end, ground, rtol, atol, h_max,
-                    max_steps, TE[ie], out_states[io], out_final[i], out_summary[i])
-        else:
-            fly(Y0[i], P[ip], kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, atol, h_max,
-                max_steps, TE[ie], out_states[io], out_final[i], out_summary[i])
+def fly_batch_parallel(Y0, P, km, cfg, TE, out_states, out_final, out_summary):
+    """Every row of ``Y0`` over all cores (:func:`_fly_row`)."""
+    for i in prange(Y0.shape[0]):
+        _fly_row(i, Y0, P, km, cfg, TE, out_states, out_final, out_summary)
 
 
 @njit(cache=True)
-def fly_batch_serial(Y0, P, kind, t1x, t1c, n1, t2x, t2y, t2c, form, method, t_end, ground, rtol, atol,
-                     h_max, max_steps, TE, out_states, out_final, out_summary):
-    N = Y0.shape[0]
-    for i in range(N):
-        ii = np.int64(i)
-        ip = ii if P.shape[0] > 1 else np.int64(0)
-        ie = ii if TE.shape[0] > 1 else np.int64(0)
-        io = ii if out_states.shape[0] > 1 else np.int64(0)
-        if method == METHOD_ARK3:
-            fly_ark(Y0[i], P[ip], kind, t1x, t1c, n1, t2x, t2y, t2c, t_end, ground, rtol, atol, h_max,
-                    max_steps, TE[ie], out_states[io], out_final[i], out_summary[i])
-        else:
-            fly(Y0[i], P[ip], kind, t1x, t1c, n1, t2x, t2y, t2c, form, t_end, ground, rtol, atol, h_max,
-                max_steps, TE[ie], out_states[io], out_final[i], out_summary[i])
-
-
-@njit(cache=True)
-def loads_quat(states, P, kind, t1x, t1c, n1, t2x, t2y, t2c, out):
+def loads_quat(states, P, km, out):
     """Forces and moments along public-frame states (n, 13).
 
     ``out[:, :8]`` = alpha, S, lift, drag, roll, pitch, spin moments, q; ``out[:, 8:11]`` aero force
@@ -998,7 +1027,7 @@ def loads_quat(states, P, kind, t1x, t1c, n1, t2x, t2y, t2c, out):
         r22 = 1 - 2 * (qx * qx + qy * qy)
         ws = wind_scale(y[2], p)
         F = aero(y[3] - ws * p[_WX], y[4] - ws * p[_WY], y[5] - p[_WZ], -r02, -r12, -r22, y[10], y[11], y[12],
-                 p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag)
+                 p, km, diag)
         for k in range(8):
             out[i, k] = diag[k]
         for k in range(6):
@@ -1006,18 +1035,17 @@ def loads_quat(states, P, kind, t1x, t1c, n1, t2x, t2y, t2c, out):
 
 
 @njit(cache=True)
-def coefficient_curves(alpha, S, wspin, p, kind, t1x, t1c, n1, t2x, t2y, t2c, out):
+def coefficient_curves(alpha, S, wspin, p, km, out):
     """:func:`coefficients` along body angles of attack ``alpha`` (n,) in [-pi/2, pi/2]:
     ``out[:, :5]`` = CL, CD, CM, Croll, blend weight."""
     for i in range(alpha.shape[0]):
-        r = coefficients(alpha[i], S, wspin, p, kind, t1x, t1c, n1, t2x, t2y, t2c)
+        r = coefficients(alpha[i], S, wspin, p, km)
         for k in range(5):
             out[i, k] = r[k]
 
 
 @njit(cache=True)
-def fly_state(y0, wind_x, wind_y, wind_z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, method, t_end, ground, rtol, atol,
-              h_max, max_steps):
+def fly_state(y0, wind_x, wind_y, wind_z, p, km, cfg):
     """One public 13-state ``y0`` flown in a uniform wind: the single-flight fast path. It makes the batch
     kernel's own call for N = 1 (after simulate_batch's quaternion normalisation), so the landing is the
     batch's to the last bit. Returns ``(landed, t_final, peak_height, x, y, z, vx, vy, vz, n_rhs,
@@ -1034,8 +1062,7 @@ def fly_state(y0, wind_x, wind_y, wind_z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, 
     out_states = np.empty((1, 0, 13))
     fins = np.empty((1, 13))
     summs = np.empty((1, 6))
-    fly_batch_serial(Y0, pw, kind, t1x, t1c, n1, t2x, t2y, t2c, FORM_QUAT, method, t_end, ground, rtol, atol, h_max,
-                     max_steps, te, out_states, fins, summs)
+    fly_batch_serial(Y0, pw, km, cfg, te, out_states, fins, summs)
     fin = fins[0]
     summ = summs[0]
     return (summ[0] > 0.5, summ[1], summ[2], fin[0], fin[1], fin[2], fin[3], fin[4], fin[5], summ[3],
@@ -1043,11 +1070,9 @@ def fly_state(y0, wind_x, wind_y, wind_z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, 
 
 
 @njit(cache=True)
-def fly_release(speed, spin, pitch, roll, aoa, height, wind_x, wind_y, wind_z, p, kind, t1x, t1c, n1, t2x,
-                t2y, t2c, method, t_end, ground, rtol, atol, h_max, max_steps):
+def fly_release(speed, spin, pitch, roll, aoa, height, wind_x, wind_y, wind_z, p, km, cfg):
     """One release (:func:`~frisbee_gym.physics.frames.release_state_into`, angles in degrees) flown in a
     uniform wind with :func:`fly_state`; the same return."""
     y0 = np.empty(13)
     release_state_into(speed, spin, pitch, roll, aoa, height, 0.0, y0)
-    return fly_state(y0, wind_x, wind_y, wind_z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, method, t_end, ground, rtol,
-                     atol, h_max, max_steps)
+    return fly_state(y0, wind_x, wind_y, wind_z, p, km, cfg)
