@@ -5,8 +5,9 @@ Needs the ``ray`` extra. Flies the same random releases (FrisbeeThrow-v0's actio
 ark3 at rtol 3e-3) three ways and prints flights/s with the ratio to the one-process multi-core batch
 of the same run: ``simulate_batch`` in this process on all cores (numba ``prange``), the same on one
 core, and Ray tasks of ``--block-size`` rows on a local Ray of ``--cpus`` workers (one core each). The
-Ray row is timed after a warm-up sweep that loads the compiled kernels in every worker; the first
-sweep's time is printed too. It also checks that the Ray results equal the one-process batch's.
+Ray row is timed after a warm-up sweep that loads the compiled kernels in every worker (its time is
+printed too). The rows run in turn for ``--rounds`` rounds; each row's best round counts. It also
+checks that the Ray results equal the one-process batch's.
 
     python benchmarks/bench_ray_sweep.py                  # 200,000 releases, 2 CPUs
     python benchmarks/bench_ray_sweep.py --n 20000 --block-size 2500
@@ -33,26 +34,33 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--n", type=int, default=200_000)
     p.add_argument("--block-size", type=int, default=25_000)
     p.add_argument("--cpus", type=int, default=2)
+    p.add_argument("--rounds", type=int, default=3, help="rounds of all rows in turn; the best one counts")
     p.add_argument("--json", action="store_true")
     a = p.parse_args(argv)
     rel = ray_sweep.random_releases(a.n)
     ray_sweep.fly_block(rel[:64], parallel=True)  # compile / load both kernels before timing
     ray_sweep.fly_block(rel[:64], parallel=False)
-    rows = {}
-    for name, parallel in (("one process, all cores", True), ("one process, one core", False)):
-        t0 = time.perf_counter()
-        ref = ray_sweep.fly_block(rel, parallel=parallel)
-        rows[name] = time.perf_counter() - t0
     t0 = time.perf_counter()
     ray.init(num_cpus=a.cpus, include_dashboard=False, log_to_driver=False)
     t_init = time.perf_counter() - t0
     t0 = time.perf_counter()
     ray_sweep.sweep(rel[: a.cpus * 256], block_size=256)  # warm-up: every worker loads the kernel
     t_first = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    out = ray_sweep.sweep(rel, block_size=a.block_size)
-    rows[f"Ray tasks, {a.cpus} workers"] = time.perf_counter() - t0
+    ray_name = f"Ray tasks, {a.cpus} workers"
+    runs = {
+        "one process, all cores": lambda: ray_sweep.fly_block(rel, parallel=True),
+        "one process, one core": lambda: ray_sweep.fly_block(rel, parallel=False),
+        ray_name: lambda: ray_sweep.sweep(rel, block_size=a.block_size),
+    }
+    rows = dict.fromkeys(runs, float("inf"))
+    outputs = {}
+    for _ in range(a.rounds):  # the rows in turn each round; each row's best round counts
+        for name, run in runs.items():
+            t0 = time.perf_counter()
+            outputs[name] = run()
+            rows[name] = min(rows[name], time.perf_counter() - t0)
     ray.shutdown()
+    ref, out = outputs["one process, all cores"], outputs[ray_name]
     diff = float(np.nanmax(np.abs(out - ref)))
     anchor = a.n / rows["one process, all cores"]
     result = dict(n=a.n, block_size=a.block_size, ray_init_s=t_init, ray_warmup_s=t_first, max_abs_diff=diff,
