@@ -24,7 +24,7 @@ import gymnasium as gym
 import numpy as np
 
 import frisbee_gym  # noqa: F401
-from frisbee_gym.envs.frisbee_throw import ThrowTask
+from frisbee_gym.envs.frisbee_throw import COMMON_THROW, ThrowTask
 from frisbee_gym.physics import Flyer, Release, kernels, param_matrix, release_state, simulate
 from frisbee_gym.physics.coefficients import get_model, tables_for
 from frisbee_gym.physics.flight import MAX_STEPS
@@ -79,11 +79,18 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         env.step(next(actions))
         env.reset()
 
+    common_action = env.unwrapped.task.release_to_action(np.array(COMMON_THROW)).astype(np.float32)
+
+    def env_common() -> None:
+        env.step(common_action)
+        env.reset()
+
     rows = {
         "kernel, dense grid": kern_dense,
         "simulate (end to end)": lambda: simulate(COMMON, **TOL),
         "kernel, landing only": kern_bare,
         "Flyer.fly_release": lambda: flyer.fly_release(14.0, 50.0, 11.0, 0.0, 5.0),
+        "FrisbeeThrow-v0 step+reset, common throw": env_common,
         "FrisbeeThrow-v0 step+reset (random)": env_step,
         "Pendulum-v1 step": lambda: pend.step(zero),
     }
@@ -100,6 +107,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     ratios = {
         "simulate / its kernel": best["simulate (end to end)"] / best["kernel, dense grid"],
         "Flyer / its kernel": best["Flyer.fly_release"] / best["kernel, landing only"],
+        "env step (common throw) / its kernel": best["FrisbeeThrow-v0 step+reset, common throw"]
+        / best["kernel, landing only"],
         "FrisbeeThrow-v0 steps/s": 1.0 / best["FrisbeeThrow-v0 step+reset (random)"],
         "FrisbeeThrow-v0 / Pendulum-v1 speed": best["Pendulum-v1 step"] / best["FrisbeeThrow-v0 step+reset (random)"],
     }
