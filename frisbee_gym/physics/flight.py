@@ -216,6 +216,16 @@ def simulate_batch(
             evaluations at loose tolerances; landing within 1 cm at ``rtol=1e-2``). ``"ark3"`` needs the
             quaternion formulation.
         parallel: force the multi-core kernel on or off (default: on for N >= 8).
+
+    Returns:
+        A :class:`BatchResult`: per flight ``landed``, ``flight_time_s`` (the landing time, or ``t_end``),
+        ``peak_height_m``, ``final_state`` (N, 13) (the landing state), ``states`` (N, M, 13) at
+        ``t_eval`` (None without it), ``n_rhs`` (right-hand-side evaluations, scipy's ``nfev``),
+        ``n_steps`` and ``failed`` (the step cap or a non-finite state stopped it).
+
+    Raises:
+        ValueError: an initial state that is not finite, starts below the ground or has a zero
+            quaternion; a bad parameter row, wind, ``t_eval``, tolerance, method or formulation.
     """
     model = _as_model(model)
     Y0 = _check_initial(initial, ground)
@@ -309,6 +319,15 @@ def simulate(
             always the last sample.
         t_eval: explicit ascending sample times, s.
         loads: also return the aerodynamic forces and moments along the trajectory.
+
+    Returns:
+        A :class:`FlightResult`: ``t`` (n,) and ``state`` (n, 13) sampled every ``dt_out`` (or at
+        ``t_eval``) with the landing as the last sample, ``landed``, ``t_land``, ``peak_height_m``,
+        ``n_rhs`` (scipy's ``nfev``), ``n_steps``, ``message``, ``loads`` (with ``loads=True``), and on first
+        use ``alpha``, ``euler`` and ``thesis_state``.
+
+    Raises:
+        ValueError: as :func:`simulate_batch`, and a bad ``dt_out`` or ``t_eval``.
     """
     model = _as_model(model)
     y0 = release_state(initial) if isinstance(initial, Release) else np.asarray(initial, dtype=float)

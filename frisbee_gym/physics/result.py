@@ -24,6 +24,11 @@ class FlightResult:
         landed: the centre of mass reached the ground before ``t_end``.
         t_land: landing time (interpolated), s, or NaN if not landed.
         loads: dict of force/moment arrays when asked for (``loads=True``), else None.
+        peak_height_m: the highest point of the centre of mass, m.
+        n_rhs, n_steps: right-hand-side evaluations (scipy's ``nfev``) and steps taken.
+        model, formulation: the model's name and the formulation flown.
+        message: "landed", "reached t_end" or "integration failed".
+        thesis_state: (n, 12) the same states in the thesis's frame and order (computed on first use).
     """
 
     t: np.ndarray
@@ -133,6 +138,16 @@ class BatchResult:
     """N flights. Per-flight arrays have length N; ``states`` is (N, M, 13) at ``t_eval`` or None.
 
     After landing a requested sample holds the landing state; a NaN ``t_eval`` entry gives a NaN row.
+
+    Attributes:
+        landed: (N,) bool, the centre of mass reached the ground before ``t_end``.
+        flight_time_s: (N,) the landing time, or where the integration stopped, s.
+        peak_height_m: (N,) the highest point of the centre of mass, m.
+        final_state: (N, 13) the landing (or last) state, public frame.
+        states: (N, M, 13) the states at ``t_eval``, or None.
+        n_rhs: (N,) right-hand-side evaluations (scipy's ``nfev``).
+        n_steps: (N,) accepted and rejected steps.
+        failed: (N,) the step cap or a non-finite state stopped the flight.
     """
 
     landed: np.ndarray
