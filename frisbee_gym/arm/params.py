@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 
+from frisbee_gym.physics.frames import rot_x, rot_y
+
 # --- gravity (App. C: G = -9.8 along N3, N3 up) -------------------------------------------------
 G = 9.8
 
@@ -68,23 +70,9 @@ GRIP_TILT = (0.45306175674452515, -0.39108714548965723)  # (26.0, -22.4) deg
 STANCE_DEG = 62.35006065734467  # the thrower turned anticlockwise so the measured release goes downrange
 
 
-def _rx(a: float):
-    c, s = math.cos(a), math.sin(a)
-    return ((1.0, 0.0, 0.0), (0.0, c, -s), (0.0, s, c))
-
-
-def _ry(a: float):
-    c, s = math.cos(a), math.sin(a)
-    return ((c, 0.0, s), (0.0, 1.0, 0.0), (-s, 0.0, c))
-
-
-def _mat(a, b):
-    return tuple(tuple(sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)) for i in range(3))
-
-
 def grip_axes(tilt: tuple[float, float] = GRIP_TILT) -> tuple[tuple[float, ...], ...]:
     """Disc axes in hand axes, as columns (d1, d2, n): n = the disc's top normal, d1 along the hand."""
-    R = _mat(_rx(tilt[0]), _ry(tilt[1]))
+    R = (rot_x(tilt[0]) @ rot_y(tilt[1])).tolist()
     n = (R[0][2], R[1][2], R[2][2])
     d1 = (R[0][0], R[1][0], R[2][0])
     d2 = (R[0][1], R[1][1], R[2][1])

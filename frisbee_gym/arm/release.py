@@ -35,6 +35,7 @@ import numpy as np
 from numba import njit
 
 from frisbee_gym.arm.model import HandState
+from frisbee_gym.physics.frames import quat_from_matrix
 
 
 @dataclass(frozen=True)
@@ -63,49 +64,6 @@ SUMMARY_FIELDS = ("speed", "spin", "pitch", "roll", "aoa", "alpha", "height", "d
                   "kinetic_energy", "kinetic_energy_translational", "kinetic_energy_rotational")
 N_SUMMARY = len(SUMMARY_FIELDS)
 _RAD2DEG = 180.0 / math.pi
-
-
-@njit(cache=True, nogil=True, inline="always")
-def quat_from_matrix(R, q):
-    """Unit quaternion ``q`` (4,) = (w, x, y, z), w >= 0, of the proper rotation matrix ``R`` (3, 3).
-
-    Shepperd's method (the largest of 1 + tr, 1 + 2 R_ii - tr under the root), the same branch choice and
-    sign convention as :func:`frisbee_gym.physics.frames.matrix_to_quat`, in scalar compiled code. (It
-    belongs in physics/frames.py; it lives here until the lead's rewrite of the physics lands.)
-    """
-    m00 = R[0, 0]
-    m11 = R[1, 1]
-    m22 = R[2, 2]
-    tr = m00 + m11 + m22
-    k = 0
-    best = tr
-    if m00 > best:
-        k = 1
-        best = m00
-    if m11 > best:
-        k = 2
-        best = m11
-    if m22 > best:
-        k = 3
-    if k == 0:
-        s = 2.0 * math.sqrt(max(1.0 + tr, 1e-300))
-        w, x, y, z = 0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s
-    elif k == 1:
-        s = 2.0 * math.sqrt(max(1.0 + m00 - m11 - m22, 1e-300))
-        w, x, y, z = (R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s
-    elif k == 2:
-        s = 2.0 * math.sqrt(max(1.0 + m11 - m00 - m22, 1e-300))
-        w, x, y, z = (R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s
-    else:
-        s = 2.0 * math.sqrt(max(1.0 + m22 - m00 - m11, 1e-300))
-        w, x, y, z = (R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s
-    if w < 0.0:
-        w, x, y, z = -w, -x, -y, -z
-    nq = math.sqrt(w * w + x * x + y * y + z * z)
-    q[0] = w / nq
-    q[1] = x / nq
-    q[2] = y / nq
-    q[3] = z / nq
 
 
 @njit(cache=True, nogil=True, inline="always")

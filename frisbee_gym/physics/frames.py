@@ -68,28 +68,61 @@ def quat_to_matrix(q: np.ndarray) -> np.ndarray:
 
 
 def matrix_to_quat(R: np.ndarray) -> np.ndarray:
-    """Unit quaternions (..., 4) with w >= 0 from rotation matrices (..., 3, 3) (Shepperd's method)."""
+    """Unit quaternions (..., 4) with w >= 0 from rotation matrices (..., 3, 3) (:func:`quat_from_matrix`)."""
     R = np.asarray(R, dtype=float)
     shape = R.shape[:-2]
-    m = R.reshape(-1, 3, 3)
-    m00, m11, m22 = m[:, 0, 0], m[:, 1, 1], m[:, 2, 2]
-    tr = m00 + m11 + m22
-    k = np.argmax(np.stack([tr, m00, m11, m22], -1), axis=-1)
-    s = 2.0 * np.sqrt(np.maximum(np.choose(k, [1 + tr, 1 + m00 - m11 - m22, 1 + m11 - m00 - m22,
-                                                1 + m22 - m00 - m11]), 1e-300))
-    a21, a12 = m[:, 2, 1], m[:, 1, 2]
-    a02, a20 = m[:, 0, 2], m[:, 2, 0]
-    a10, a01 = m[:, 1, 0], m[:, 0, 1]
-    cands = np.stack([
-        np.stack([0.25 * s, (a21 - a12) / s, (a02 - a20) / s, (a10 - a01) / s], -1),
-        np.stack([(a21 - a12) / s, 0.25 * s, (a01 + a10) / s, (a02 + a20) / s], -1),
-        np.stack([(a02 - a20) / s, (a01 + a10) / s, 0.25 * s, (a12 + a21) / s], -1),
-        np.stack([(a10 - a01) / s, (a02 + a20) / s, (a12 + a21) / s, 0.25 * s], -1),
-    ], 1)
-    q = cands[np.arange(len(k)), k]
-    q *= np.where(q[:, :1] < 0, -1.0, 1.0)
-    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    m = np.ascontiguousarray(R.reshape(-1, 3, 3))
+    q = np.empty((m.shape[0], 4))
+    _quats_from_matrices(m, q)
     return q.reshape(shape + (4,))
+
+
+@njit(cache=True)
+def _quats_from_matrices(m, q):
+    for i in range(m.shape[0]):
+        quat_from_matrix(m[i], q[i])
+
+
+@njit(cache=True, nogil=True, inline="always")
+def quat_from_matrix(R, q):
+    """Unit quaternion ``q`` (4,) = (w, x, y, z), w >= 0, of the proper rotation matrix ``R`` (3, 3) (compiled).
+
+    Shepperd's method: the largest of ``1 + tr``, ``1 + 2 R_ii - tr`` goes under the root (the first
+    of equal ones), so the division is never by a small number.
+    """
+    m00 = R[0, 0]
+    m11 = R[1, 1]
+    m22 = R[2, 2]
+    tr = m00 + m11 + m22
+    k = 0
+    best = tr
+    if m00 > best:
+        k = 1
+        best = m00
+    if m11 > best:
+        k = 2
+        best = m11
+    if m22 > best:
+        k = 3
+    if k == 0:
+        s = 2.0 * math.sqrt(max(1.0 + tr, 1e-300))
+        w, x, y, z = 0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s
+    elif k == 1:
+        s = 2.0 * math.sqrt(max(1.0 + m00 - m11 - m22, 1e-300))
+        w, x, y, z = (R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s
+    elif k == 2:
+        s = 2.0 * math.sqrt(max(1.0 + m11 - m00 - m22, 1e-300))
+        w, x, y, z = (R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s
+    else:
+        s = 2.0 * math.sqrt(max(1.0 + m22 - m00 - m11, 1e-300))
+        w, x, y, z = (R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s
+    if w < 0.0:
+        w, x, y, z = -w, -x, -y, -z
+    nq = math.sqrt(w * w + x * x + y * y + z * z)
+    q[0] = w / nq
+    q[1] = x / nq
+    q[2] = y / nq
+    q[3] = z / nq
 
 
 # ---------------------------------------------------------------------------------------------

@@ -8,27 +8,13 @@ import numpy as np
 
 from frisbee_gym.arm.model import HandState
 from frisbee_gym.arm.params import DISC_DIAMETER, grip_axes
+from frisbee_gym.physics.frames import rot_x, rot_y, rot_z
 from frisbee_gym.viz.figure import figure_to_rgb, new_figure
-
-
-def _rz(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
-
-
-def _ry(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, 0, s], [0, 1.0, 0], [-s, 0, c]])
-
-
-def _rx(a):
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])
 
 
 def arm_rgb(hand: HandState, tor: np.ndarray, t: float = 0.0, width_px: int = 640, height_px: int = 320):
     """(H, W, 3) uint8: top view (x downrange, y left) and side view (x, z up) of the thrower at time t."""
-    R_t = _rz(tor[0]) @ _ry(tor[1]) @ _rx(tor[2])
+    R_t = rot_z(tor[0]) @ rot_y(tor[1]) @ rot_x(tor[2])
     ij = hand.points[0]
     torso = np.array([ij - 0.17 * R_t[:, 0], ij, ij - 0.5 * R_t[:, 2]])  # left shoulder, IJ, spine
     chain = hand.points[[0, 1, 2, 3, 4, 6, 5, 7, 8]]  # IJ sternum AC HH elbow disulna proxrad wrist knuckle
