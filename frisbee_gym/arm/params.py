@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 
+from frisbee_gym.physics.disc import Disc
 from frisbee_gym.physics.frames import rot_x, rot_y
 
 # --- gravity (App. C: G = -9.8 along N3, N3 up) -------------------------------------------------
@@ -51,10 +52,13 @@ MASS_HAND = 0.46
 IHAND = (0.00018, 0.00062, 0.00062)
 
 # --- the disc, part of the hand until release (Table 4-2; App. A inertias) ----------------------
-MASS_DISC = 0.175
-IA_DISC = 0.002352  # about the symmetry axis (the hand's z axis, the wrist flexion axis)
-ID_DISC = 0.001219  # about a diameter
-DISC_DIAMETER = 2.0 * math.sqrt(0.057 / math.pi)
+# The Ultrastar's numbers have one home, the defaults of frisbee_gym.physics.Disc (App. A); the arm
+# carries the same disc it releases.
+_ULTRASTAR = Disc()
+MASS_DISC = _ULTRASTAR.mass
+IA_DISC = _ULTRASTAR.Ia  # about the symmetry axis (the hand's z axis, the wrist flexion axis)
+ID_DISC = _ULTRASTAR.Id  # about a diameter
+DISC_DIAMETER = _ULTRASTAR.diameter
 # Where and how the disc sits in the hand is not measured. Backhand grip: rim in the palm, thumb on
 # top, so the disc plane is near the hand's x-y plane and its axis near the wrist flexion axis z_D
 # (Table 4-2 lists the disc's 0.00235 inertia about z). The grip point (the rim) is on the palm,

@@ -2,7 +2,7 @@
 
 One conversion, :func:`hand_to_flight`, documented here and in ``docs/arm.md``:
 
-1. The disc is fixed in the hand until release (:mod:`frisbee_gym.arm.params` ``DISC_OFFSET``). Its
+1. The disc is fixed in the hand until release (:func:`frisbee_gym.arm.params.disc_offset`). Its
    centre's position and velocity are the hand point's; its angular velocity is the hand's.
 2. Its top normal ``n`` is the grip's third axis (:func:`frisbee_gym.arm.params.grip_axes`: the hand's
    z axis ``z_D``, the wrist flexion axis on the thumb side, tilted by ``GRIP_TILT``). The thesis's disc
@@ -35,6 +35,7 @@ import numpy as np
 from numba import njit
 
 from frisbee_gym.arm.model import HandState
+from frisbee_gym.arm.params import IA_DISC, ID_DISC, MASS_DISC, grip_axes
 from frisbee_gym.physics.frames import quat_from_matrix
 
 
@@ -228,18 +229,18 @@ def summary_from_vector(summ: np.ndarray) -> ReleaseSummary:
 
 
 def hand_to_flight(hand: HandState, *, stance_deg: float = 0.0, grip: np.ndarray | None = None,
-                   disc_mass: float = 0.175, Ia: float = 0.002352, Id: float = 0.001219,
+                   disc_mass: float = MASS_DISC, Ia: float = IA_DISC, Id: float = ID_DISC,
                    grip_to_centre: np.ndarray | None = None,
                    pivot_brake: float = 0.0) -> tuple[np.ndarray, ReleaseSummary]:
     """The flight core's 13-state (public frame) of the disc released from ``hand``, and a summary.
 
     The numbers are :func:`disc_release`'s (compiled, closed form). ``pivot_brake`` > 0 lets the disc pivot
     out of the fingers (:func:`pivot_release`) about the grip point, ``grip_to_centre`` (3,) hand axes
-    from the grip point to the disc centre (needed then). Raises ValueError for a release below the
-    ground, a non-finite hand state or stance, or a pivot brake outside [0, 1].
+    from the grip point to the disc centre (needed then). ``disc_mass``, ``Ia``, ``Id``: the released disc's
+    mass and inertias (default: the Ultrastar, :class:`frisbee_gym.physics.Disc`'s defaults). Raises
+    ValueError for a release below the ground, a non-finite hand state or stance, or a pivot brake
+    outside [0, 1].
     """
-    from frisbee_gym.arm.params import grip_axes
-
     A = np.ascontiguousarray(grip_axes() if grip is None else grip, dtype=float)
     if not math.isfinite(stance_deg):
         raise ValueError(f"stance_deg must be finite, got {stance_deg!r}")

@@ -36,7 +36,7 @@ from typing import Literal
 import numpy as np
 
 from frisbee_gym.arm import params as P
-from frisbee_gym.arm.kinematics import Profile, joint_profile, torso_profile
+from frisbee_gym.arm.kinematics import RELEASE_SPIN, Profile, joint_profile, torso_profile
 
 #: The pivot's brake fraction fitted to the measured spin 46.5 rad/s (:func:`fit_pivot_brake`).
 PIVOT_BRAKE_FIT = 0.48549399567392215
@@ -152,7 +152,7 @@ def arm_setup(model: ArmModel | str = "measured-release") -> ArmSetup:
     return calibrate(model)
 
 
-def fit_pivot_brake(spin: float = 46.5, base: ArmModel | None = None) -> float:
+def fit_pivot_brake(spin: float = RELEASE_SPIN[0], base: ArmModel | None = None) -> float:
     """The ``pivot_brake`` whose calibrated reference release spins at ``spin`` rad/s (the thesis's mean)."""
     from dataclasses import replace
 
