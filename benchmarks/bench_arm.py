@@ -7,9 +7,9 @@ Prints env steps/s of
 * ArmThrow-v0 control steps (random torques, no release, resets included);
 * ArmThrow-v0 whole episodes (random torques, release at t = 0: the flight to landing included);
 * ArmThrow-v0 under uniform random actions, the release channel included (what early training sees:
-  half the steps release, so most steps are a reset, a release and a flight) -- issue 10's measure;
-* the same with potential-based shaping on (``shaping=True``: one flight per control step) -- issue 11's
-  measure -- and with the potential observed too (one more flight per reset);
+  half the steps release, so most steps are a reset, a release and a flight);
+* the same with potential-based shaping on (``shaping=True``: one flight per control step) and
+  with the potential observed too (one more flight per reset);
 all interleaved in rounds (each round steps every env, so a drifting load hits all alike), and the
 ratios to the anchor, plus the cost of one evaluation of the arm's equations (mass matrix,
 forcing and the 6x6 solve) and of one 5 ms env step's integration.

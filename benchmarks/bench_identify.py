@@ -1,4 +1,4 @@
-"""Benchmark of the estimator (issue 4): three flights at 200 Hz, all 10 coefficients + each flight's
+"""Benchmark of the estimator (Sec. 3.3.3-3.3.4): three flights at 200 Hz, all 10 coefficients + each flight's
 initial conditions (11 free of 12: gamma is unobservable from COM tracks), from guessed initial
 conditions to convergence.
 

@@ -1,4 +1,4 @@
-"""ArmThrow-v0's options (issue 11): target mode, potential-based shaping, the observed potential, the
+"""ArmThrow-v0's options: target mode, potential-based shaping, the observed potential, the
 residual-torque action mode; each passes both env checkers and is deterministic."""
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""The switchable release geometry of the arm (issue 11): the pivot's mechanics, energy, calibration."""
+"""The switchable release geometry of the arm (docs/arm.md, "Closing the loop on the measured
+release"): the pivot's mechanics, energy, calibration."""
 
 from __future__ import annotations
 

@@ -176,7 +176,8 @@ def test_level_flight_speed_eq_2_14():
 def test_steady_glide_eq_2_15():
     """Eq. 2.15 at alpha = 9 deg: tan(beta) = CD/CL and L^2 + D^2 = (m g)^2 give a steady glide.
 
-    With CL = 0.67 and CD = 0.24 (THESIS-NOTES: the printed .024 is a typo) beta = 19.7 deg.
+    With CL = 0.67 and CD = 0.24 beta = 19.7 deg. (Sec. 2.4.2 prints "CD = .024", a typo for 0.24:
+    0.024 would give beta = 2.1 deg, not the printed -19.3 deg.)
     Released on that glide the velocity must stay constant; released 1 % faster it must not.
     """
     cl, cd, alpha = 0.67, 0.24, math.radians(9.0)

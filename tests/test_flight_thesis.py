@@ -1,8 +1,8 @@
 """The thesis's printed results (Sec. 2.4.3 and Sec. 3.5), read off its text and figures.
 
 Tolerances: the thesis prints these as rounded figure read-offs ("about 25 m", "about 13.2 m"), so each
-check is +-10 % of the printed number unless its comment says otherwise (THESIS-NOTES.md: "read them as
-+-5-10 %"). A wrong sign convention, frame conversion or coefficient set moves every one of them by far more.
+check is +-10 % of the printed number unless its comment says otherwise. A wrong sign convention, frame
+conversion or coefficient set moves every one of them by far more.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The identification loop on synthetic measured flights where the truth is known (issue 4).
+"""The identification loop on synthetic measured flights where the truth is known (Sec. 3.3).
 
 Truth: the hummel-long preset flying thesis-like releases (Sec. 3.3.2: about 13-14 m/s, 45-55 rad/s),
 sampled at 100 Hz, 2 mm rms noise per axis (the thesis's 1-4 mm, Sec. 3.4.1), a stretch removed,

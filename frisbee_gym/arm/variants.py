@@ -1,4 +1,4 @@
-"""Switchable parts of the arm model that decide the release (issue 11, docs/arm.md "Closing the loop").
+"""Switchable parts of the arm model that decide the release (docs/arm.md, "Closing the loop").
 
 The hand-crafted throw imposes Table 4-3's joint angles and rates, so its release follows from the
 model's geometry alone. Three parts of that geometry are not given by the thesis's tables and were

@@ -159,7 +159,7 @@ class ArmThrowEnv(gym.Env):
     5 ms step: the hand-crafted throw's release speed, spin and distance agree with 8 substeps to 3e-7).
 
     ## Version History
-    * v0: initial version. Since issue 11 the default ``arm_model`` is ``"measured-release"`` (the
+    * v0: initial version. Since the measured-release model the default ``arm_model`` is ``"measured-release"`` (the
       ``torso_speed``, ``ij_height`` and ``stance_deg`` arguments moved into :class:`ArmModel`; the first
       model is ``arm_model="rigid-grip"``), with target scaling on the configured ranges, ``info["hit"]``,
       shaping, the observed potential and the residual action mode added.

@@ -167,7 +167,7 @@ def get_model(name: str) -> AeroModel:
 
 
 # ----------------------------------------------------------------------------------------------
-# Potts & Crowther tables (App. A CL_data, CD_data, CM_data, CRr_data; see THESIS-NOTES.md)
+# Potts & Crowther tables (App. A CL_data, CD_data, CM_data, CRr_data; sources in the files' headers)
 
 
 def _load(name: str) -> np.ndarray:
