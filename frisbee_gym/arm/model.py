@@ -96,6 +96,13 @@ def _deriv(t, y, tau, dp, px, pc, pn, buf, tor, M, F, B, dy):
     ok = _cholesky_solve(M, F, dy[6:12])
     for i in range(6):
         dy[i] = u[i]
+    dy[12] = joint_power(q, u, tau, B)
+    return ok
+
+
+@njit(cache=True, nogil=True, inline="always")
+def joint_power(q, u, tau, B):
+    """The joints' power ``tau . (B(q) u[:3], u[3:])`` (W) at the state (q, u); ``B`` (3, 3) is scratch."""
     shoulder_map(q, B)
     p = 0.0
     for i in range(3):
@@ -103,8 +110,7 @@ def _deriv(t, y, tau, dp, px, pc, pn, buf, tor, M, F, B, dy):
         p += tau[i] * w
     for i in range(3, 6):
         p += tau[i] * u[i]
-    dy[12] = p
-    return ok
+    return p
 
 
 @njit(cache=True, nogil=True)

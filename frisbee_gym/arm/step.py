@@ -25,7 +25,7 @@ from numba import njit
 
 from frisbee_gym.arm import _generated_arm as gen
 from frisbee_gym.arm.kinematics import torso_state
-from frisbee_gym.arm.model import rk4_into, shoulder_map
+from frisbee_gym.arm.model import joint_power, rk4_into
 from frisbee_gym.arm.release import disc_release
 
 N_OBS = 28
@@ -176,11 +176,7 @@ def control_step(a, y, t, t_new, n_sub, par, dp, px, pc, pn, out):
             code = FAIL_HYPEREXTENSION
         elif worst > par[P_TOL]:
             code = FAIL_RANGE
-    shoulder_map(y[0:6], B)
-    p = 0.0
-    for i in range(6):
-        r = B[i, 0] * y[6] + B[i, 1] * y[7] + B[i, 2] * y[8] if i < 3 else y[6 + i]
-        p += tau[i] * r
+    p = joint_power(y[0:6], y[6:12], tau, B)
     _observe(y, t_new, par, dp, px, pc, pn, buf, tor, np.empty((10, 3)), np.empty(3), np.empty((3, 3)), np.empty(3),
              out)
     return r_effort, r_limits, code, p
