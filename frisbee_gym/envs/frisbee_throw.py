@@ -185,12 +185,7 @@ class ThrowTask:
     # ----------------------------------------------------------------- mapping
     def check_action(self, action: Any) -> np.ndarray:
         """One action (5,) as float64, clipped to the box; ValueError on NaN/inf or a wrong shape."""
-        a = np.asarray(action, dtype=np.float64)
-        if a.shape != (5,):
-            raise ValueError(f"action must have shape (5,) (speed, spin, pitch, roll, aoa), got {a.shape}")
-        if not np.isfinite(a).all():
-            raise ValueError(f"action must be finite (no NaN/inf), got {action!r}")
-        return a.clip(-1.0, 1.0)
+        return self.check_actions(action)[0]
 
     def check_actions(self, actions: Any, n: int | None = None) -> np.ndarray:
         """(n, 5) float64 actions from anything array-like; ValueError on NaN/inf or a wrong shape.
