@@ -59,8 +59,8 @@ def test_split_state_round_trip(f2302):
 
 @pytest.mark.parametrize("model", ["hummel-long", "potts-crowther"])
 def test_ark3_agrees_with_dp5_at_tight_tolerance(model, f2302):
-    """The same trajectories from two integrators and two sets of variables: 1e-6 m (the issue's bar
-    for two formulations), on flight f2302 (which starts wobbling) and scattered releases."""
+    """The same trajectories from two integrators and two sets of variables: 1e-6 m (the agreement
+    docs/physics.md, "Integrators", states), on flight f2302 (which starts wobbling) and scattered releases."""
     Y = np.vstack([thesis_to_public(f2302)[None], random_releases(6, seed=3)])
     t = np.linspace(0.0, 1.4, 15)
     a = simulate_batch(Y, model=model, t_eval=t, rtol=1e-9, atol=1e-10, method="ark3")

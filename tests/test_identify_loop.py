@@ -106,7 +106,7 @@ def test_effect_outside_the_library_found_by_the_generic_residual(tmp_path):
 
 
 def test_cli_report_keys(tmp_path):
-    """The CLI on a small COM CSV writes the report keys of the issue's contract."""
+    """The CLI on a small COM CSV writes the report keys docs/identify.md lists ("Report")."""
     data, _ = make_flights(THESIS_LIKE[:1], noise_m=NOISE, seed=2, rate_hz=50, t_max=1.0)
     csv = tmp_path / "f.csv"
     write_flights(csv, data.names, [f.t for f in data.flights], [f.position for f in data.flights])
