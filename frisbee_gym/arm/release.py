@@ -36,7 +36,7 @@ from numba import njit
 
 from frisbee_gym.arm.model import HandState
 from frisbee_gym.arm.params import IA_DISC, ID_DISC, MASS_DISC, grip_axes
-from frisbee_gym.physics.frames import quat_from_matrix
+from frisbee_gym.physics.frames import quat_from_matrix, turn_about_z
 
 
 @dataclass(frozen=True)
@@ -144,14 +144,11 @@ def disc_release(pos, vel, R_hand, omega, grip, cs, ss, disc_mass, Ia, Id, r_gc,
             if not math.isfinite(R_hand[i, j]):
                 return 1
     # the stance turn about the vertical: p = Rs pos, v = Rs vel, w = Rs omega
-    p[0] = cs * pos[0] - ss * pos[1]
-    p[1] = ss * pos[0] + cs * pos[1]
+    p[0], p[1] = turn_about_z(cs, ss, pos[0], pos[1])
     p[2] = pos[2]
-    v[0] = cs * vel[0] - ss * vel[1]
-    v[1] = ss * vel[0] + cs * vel[1]
+    v[0], v[1] = turn_about_z(cs, ss, vel[0], vel[1])
     v[2] = vel[2]
-    w[0] = cs * omega[0] - ss * omega[1]
-    w[1] = ss * omega[0] + cs * omega[1]
+    w[0], w[1] = turn_about_z(cs, ss, omega[0], omega[1])
     w[2] = omega[2]
     if p[2] < 0.0:
         return 2
@@ -159,17 +156,13 @@ def disc_release(pos, vel, R_hand, omega, grip, cs, ss, disc_mass, Ia, Id, r_gc,
         a0 = R_hand[0, 0] * grip[0, j] + R_hand[0, 1] * grip[1, j] + R_hand[0, 2] * grip[2, j]
         a1 = R_hand[1, 0] * grip[0, j] + R_hand[1, 1] * grip[1, j] + R_hand[1, 2] * grip[2, j]
         a2 = R_hand[2, 0] * grip[0, j] + R_hand[2, 1] * grip[1, j] + R_hand[2, 2] * grip[2, j]
-        D[0, j] = cs * a0 - ss * a1
-        D[1, j] = ss * a0 + cs * a1
+        D[0, j], D[1, j] = turn_about_z(cs, ss, a0, a1)
         D[2, j] = a2
     if brake != 0.0:
         rw = np.empty(3)
         for i in range(3):
             rw[i] = R_hand[i, 0] * r_gc[0] + R_hand[i, 1] * r_gc[1] + R_hand[i, 2] * r_gc[2]
-        rx = cs * rw[0] - ss * rw[1]
-        ry = ss * rw[0] + cs * rw[1]
-        rw[0] = rx
-        rw[1] = ry
+        rw[0], rw[1] = turn_about_z(cs, ss, rw[0], rw[1])
         pivot_release(v, w, D[:, 2], rw, brake, disc_mass, Ia)
     y13[0] = 0.0
     y13[1] = 0.0

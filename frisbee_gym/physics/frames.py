@@ -55,6 +55,13 @@ def rot_z(a: np.ndarray | float) -> np.ndarray:
     return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2)
 
 
+@njit(cache=True, nogil=True, inline="always")
+def turn_about_z(c, s, x, y):
+    """``(x, y)`` turned about the vertical by the angle whose cosine and sine are ``(c, s)``: the first two
+    rows of :func:`rot_z` in scalar compiled code (z is unchanged)."""
+    return c * x - s * y, s * x + c * y
+
+
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:
     """Rotation matrices (..., 3, 3) from unit quaternions (..., 4) [w, x, y, z]."""
     q = np.asarray(q, dtype=float)
