@@ -100,9 +100,8 @@ def test_train_script_refuses_an_oracle_for_the_arm(capsys):
     assert "oracle is defined only for FrisbeeThrow-v0" in capsys.readouterr().err
 
 
-def test_train_script_arm_handcrafted_if_the_arm_exists():
+def test_train_script_arm_handcrafted():
     pytest.importorskip("agents.arm")
-    pytest.importorskip("frisbee_gym.envs.arm_throw")
     out = train_script.run(
         ["--env", "ArmThrow-v0", "--algo", "handcrafted", "--eval-episodes", "2", "--json"]
     )
