@@ -10,6 +10,9 @@ from __future__ import annotations
 
 import math
 
+from frisbee_gym.physics.disc import Disc
+from frisbee_gym.physics.frames import rot_x, rot_y
+
 # --- gravity (App. C: G = -9.8 along N3, N3 up) -------------------------------------------------
 G = 9.8
 
@@ -49,10 +52,13 @@ MASS_HAND = 0.46
 IHAND = (0.00018, 0.00062, 0.00062)
 
 # --- the disc, part of the hand until release (Table 4-2; App. A inertias) ----------------------
-MASS_DISC = 0.175
-IA_DISC = 0.002352  # about the symmetry axis (the hand's z axis, the wrist flexion axis)
-ID_DISC = 0.001219  # about a diameter
-DISC_DIAMETER = 2.0 * math.sqrt(0.057 / math.pi)
+# The Ultrastar's numbers have one home, the defaults of frisbee_gym.physics.Disc (App. A); the arm
+# carries the same disc it releases.
+_ULTRASTAR = Disc()
+MASS_DISC = _ULTRASTAR.mass
+IA_DISC = _ULTRASTAR.Ia  # about the symmetry axis (the hand's z axis, the wrist flexion axis)
+ID_DISC = _ULTRASTAR.Id  # about a diameter
+DISC_DIAMETER = _ULTRASTAR.diameter
 # Where and how the disc sits in the hand is not measured. Backhand grip: rim in the palm, thumb on
 # top, so the disc plane is near the hand's x-y plane and its axis near the wrist flexion axis z_D
 # (Table 4-2 lists the disc's 0.00235 inertia about z). The grip point (the rim) is on the palm,
@@ -68,23 +74,9 @@ GRIP_TILT = (0.45306175674452515, -0.39108714548965723)  # (26.0, -22.4) deg
 STANCE_DEG = 62.35006065734467  # the thrower turned anticlockwise so the measured release goes downrange
 
 
-def _rx(a: float):
-    c, s = math.cos(a), math.sin(a)
-    return ((1.0, 0.0, 0.0), (0.0, c, -s), (0.0, s, c))
-
-
-def _ry(a: float):
-    c, s = math.cos(a), math.sin(a)
-    return ((c, 0.0, s), (0.0, 1.0, 0.0), (-s, 0.0, c))
-
-
-def _mat(a, b):
-    return tuple(tuple(sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)) for i in range(3))
-
-
 def grip_axes(tilt: tuple[float, float] = GRIP_TILT) -> tuple[tuple[float, ...], ...]:
     """Disc axes in hand axes, as columns (d1, d2, n): n = the disc's top normal, d1 along the hand."""
-    R = _mat(_rx(tilt[0]), _ry(tilt[1]))
+    R = (rot_x(tilt[0]) @ rot_y(tilt[1])).tolist()
     n = (R[0][2], R[1][2], R[2][2])
     d1 = (R[0][0], R[1][0], R[2][0])
     d2 = (R[0][1], R[1][1], R[2][1])

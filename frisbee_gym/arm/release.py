@@ -2,7 +2,7 @@
 
 One conversion, :func:`hand_to_flight`, documented here and in ``docs/arm.md``:
 
-1. The disc is fixed in the hand until release (:mod:`frisbee_gym.arm.params` ``DISC_OFFSET``). Its
+1. The disc is fixed in the hand until release (:func:`frisbee_gym.arm.params.disc_offset`). Its
    centre's position and velocity are the hand point's; its angular velocity is the hand's.
 2. Its top normal ``n`` is the grip's third axis (:func:`frisbee_gym.arm.params.grip_axes`: the hand's
    z axis ``z_D``, the wrist flexion axis on the thumb side, tilted by ``GRIP_TILT``). The thesis's disc
@@ -35,6 +35,8 @@ import numpy as np
 from numba import njit
 
 from frisbee_gym.arm.model import HandState
+from frisbee_gym.arm.params import IA_DISC, ID_DISC, MASS_DISC, grip_axes
+from frisbee_gym.physics.frames import quat_from_matrix, turn_about_z
 
 
 @dataclass(frozen=True)
@@ -63,49 +65,6 @@ SUMMARY_FIELDS = ("speed", "spin", "pitch", "roll", "aoa", "alpha", "height", "d
                   "kinetic_energy", "kinetic_energy_translational", "kinetic_energy_rotational")
 N_SUMMARY = len(SUMMARY_FIELDS)
 _RAD2DEG = 180.0 / math.pi
-
-
-@njit(cache=True, nogil=True, inline="always")
-def quat_from_matrix(R, q):
-    """Unit quaternion ``q`` (4,) = (w, x, y, z), w >= 0, of the proper rotation matrix ``R`` (3, 3).
-
-    Shepperd's method (the largest of 1 + tr, 1 + 2 R_ii - tr under the root), the same branch choice and
-    sign convention as :func:`frisbee_gym.physics.frames.matrix_to_quat`, in scalar compiled code. (It
-    belongs in physics/frames.py; it lives here until the lead's rewrite of the physics lands.)
-    """
-    m00 = R[0, 0]
-    m11 = R[1, 1]
-    m22 = R[2, 2]
-    tr = m00 + m11 + m22
-    k = 0
-    best = tr
-    if m00 > best:
-        k = 1
-        best = m00
-    if m11 > best:
-        k = 2
-        best = m11
-    if m22 > best:
-        k = 3
-    if k == 0:
-        s = 2.0 * math.sqrt(max(1.0 + tr, 1e-300))
-        w, x, y, z = 0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s
-    elif k == 1:
-        s = 2.0 * math.sqrt(max(1.0 + m00 - m11 - m22, 1e-300))
-        w, x, y, z = (R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s
-    elif k == 2:
-        s = 2.0 * math.sqrt(max(1.0 + m11 - m00 - m22, 1e-300))
-        w, x, y, z = (R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s
-    else:
-        s = 2.0 * math.sqrt(max(1.0 + m22 - m00 - m11, 1e-300))
-        w, x, y, z = (R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s
-    if w < 0.0:
-        w, x, y, z = -w, -x, -y, -z
-    nq = math.sqrt(w * w + x * x + y * y + z * z)
-    q[0] = w / nq
-    q[1] = x / nq
-    q[2] = y / nq
-    q[3] = z / nq
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -185,14 +144,11 @@ def disc_release(pos, vel, R_hand, omega, grip, cs, ss, disc_mass, Ia, Id, r_gc,
             if not math.isfinite(R_hand[i, j]):
                 return 1
     # the stance turn about the vertical: p = Rs pos, v = Rs vel, w = Rs omega
-    p[0] = cs * pos[0] - ss * pos[1]
-    p[1] = ss * pos[0] + cs * pos[1]
+    p[0], p[1] = turn_about_z(cs, ss, pos[0], pos[1])
     p[2] = pos[2]
-    v[0] = cs * vel[0] - ss * vel[1]
-    v[1] = ss * vel[0] + cs * vel[1]
+    v[0], v[1] = turn_about_z(cs, ss, vel[0], vel[1])
     v[2] = vel[2]
-    w[0] = cs * omega[0] - ss * omega[1]
-    w[1] = ss * omega[0] + cs * omega[1]
+    w[0], w[1] = turn_about_z(cs, ss, omega[0], omega[1])
     w[2] = omega[2]
     if p[2] < 0.0:
         return 2
@@ -200,17 +156,13 @@ def disc_release(pos, vel, R_hand, omega, grip, cs, ss, disc_mass, Ia, Id, r_gc,
         a0 = R_hand[0, 0] * grip[0, j] + R_hand[0, 1] * grip[1, j] + R_hand[0, 2] * grip[2, j]
         a1 = R_hand[1, 0] * grip[0, j] + R_hand[1, 1] * grip[1, j] + R_hand[1, 2] * grip[2, j]
         a2 = R_hand[2, 0] * grip[0, j] + R_hand[2, 1] * grip[1, j] + R_hand[2, 2] * grip[2, j]
-        D[0, j] = cs * a0 - ss * a1
-        D[1, j] = ss * a0 + cs * a1
+        D[0, j], D[1, j] = turn_about_z(cs, ss, a0, a1)
         D[2, j] = a2
     if brake != 0.0:
         rw = np.empty(3)
         for i in range(3):
             rw[i] = R_hand[i, 0] * r_gc[0] + R_hand[i, 1] * r_gc[1] + R_hand[i, 2] * r_gc[2]
-        rx = cs * rw[0] - ss * rw[1]
-        ry = ss * rw[0] + cs * rw[1]
-        rw[0] = rx
-        rw[1] = ry
+        rw[0], rw[1] = turn_about_z(cs, ss, rw[0], rw[1])
         pivot_release(v, w, D[:, 2], rw, brake, disc_mass, Ia)
     y13[0] = 0.0
     y13[1] = 0.0
@@ -270,18 +222,18 @@ def summary_from_vector(summ: np.ndarray) -> ReleaseSummary:
 
 
 def hand_to_flight(hand: HandState, *, stance_deg: float = 0.0, grip: np.ndarray | None = None,
-                   disc_mass: float = 0.175, Ia: float = 0.002352, Id: float = 0.001219,
+                   disc_mass: float = MASS_DISC, Ia: float = IA_DISC, Id: float = ID_DISC,
                    grip_to_centre: np.ndarray | None = None,
                    pivot_brake: float = 0.0) -> tuple[np.ndarray, ReleaseSummary]:
     """The flight core's 13-state (public frame) of the disc released from ``hand``, and a summary.
 
     The numbers are :func:`disc_release`'s (compiled, closed form). ``pivot_brake`` > 0 lets the disc pivot
     out of the fingers (:func:`pivot_release`) about the grip point, ``grip_to_centre`` (3,) hand axes
-    from the grip point to the disc centre (needed then). Raises ValueError for a release below the
-    ground, a non-finite hand state or stance, or a pivot brake outside [0, 1].
+    from the grip point to the disc centre (needed then). ``disc_mass``, ``Ia``, ``Id``: the released disc's
+    mass and inertias (default: the Ultrastar, :class:`frisbee_gym.physics.Disc`'s defaults). Raises
+    ValueError for a release below the ground, a non-finite hand state or stance, or a pivot brake
+    outside [0, 1].
     """
-    from frisbee_gym.arm.params import grip_axes
-
     A = np.ascontiguousarray(grip_axes() if grip is None else grip, dtype=float)
     if not math.isfinite(stance_deg):
         raise ValueError(f"stance_deg must be finite, got {stance_deg!r}")
