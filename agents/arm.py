@@ -18,6 +18,7 @@ import numpy as np
 
 from frisbee_gym.arm.control import KD, KP, ComputedTorque
 from frisbee_gym.arm.model import inverse_dynamics
+from frisbee_gym.arm.params import DISC_DIAMETER
 
 
 class ArmHandcrafted:
@@ -165,7 +166,7 @@ def main() -> None:
         ("pitch / roll (deg)", f"{i['release_pitch']:.1f} / {i['release_roll']:.1f}", "-"),
         ("release height (m)", i["release_height"], "-"),
         ("wobble rate (rad/s)", i["release_wobble"], "-"),
-        ("spin parameter S = r w / v", 0.5 * 0.2694 * i["release_spin"] / i["release_speed"], "0.49"),
+        ("spin parameter S = r w / v", 0.5 * DISC_DIAMETER * i["release_spin"] / i["release_speed"], "0.49"),
         ("disc KE total (J)", i["release_kinetic_energy"], f"{K.DISC_KE}"),
         ("  translational / rotational (J)", f"{i['release_kinetic_energy_translational']:.2f} / "
          f"{i['release_kinetic_energy_rotational']:.2f}", "14.3 / 2.5"),

@@ -38,6 +38,7 @@ from .coefficients import (
     ALPHA_HI,
     ALPHA_LO,
     CD90,
+    COEFFICIENT_NAMES,
     CRR_SATURATION,
     EXTRA_START,
     EXTRA_V_REF,
@@ -90,8 +91,7 @@ METHOD_ARK3 = 1
 N_SPLIT = 15
 
 # Parameter columns, by name from coefficients.PARAM_INDEX (compile-time constants to numba)
-_CLO, _CLA, _CDO, _CDA, _CMO, _CMA, _CRR, _CMQ, _CRP, _CNR = (PARAM_INDEX[k] for k in (
-    "CLo", "CLa", "CDo", "CDa", "CMo", "CMa", "CRr", "CMq", "CRp", "CNr"))
+_CLO, _CLA, _CDO, _CDA, _CMO, _CMA, _CRR, _CMQ, _CRP, _CNR = (PARAM_INDEX[k] for k in COEFFICIENT_NAMES)
 _M, _IA, _ID, _AREA, _DIAM, _RHO, _G, _WX, _WY, _WZ, _WZ0, _WZREF = (PARAM_INDEX[k] for k in (
     "mass", "Ia", "Id", "area", "diameter", "rho", "g", "wind_x", "wind_y", "wind_z", "wind_z0", "wind_zref"))
 _X0 = EXTRA_START
