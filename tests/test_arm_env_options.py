@@ -39,12 +39,16 @@ def _run(env, actions, seed):
 @pytest.mark.parametrize("kw", OPTIONS, ids=lambda kw: ",".join(f"{k}" for k in kw))
 def test_options_pass_both_checkers_and_repeat_with_the_seed(kw):
     from gymnasium.utils.env_checker import check_env
-    from stable_baselines3.common.env_checker import check_env as sb3_check
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_env(ArmThrowEnv(**kw), skip_render_check=True)
-        sb3_check(ArmThrowEnv(**kw), warn=True)
+        try:  # SB3 is the rl extra; a plain install checks with Gymnasium's checker alone
+            from stable_baselines3.common.env_checker import check_env as sb3_check
+        except ImportError:
+            sb3_check = None
+        if sb3_check is not None:
+            sb3_check(ArmThrowEnv(**kw), warn=True)
     acts = np.random.default_rng(0).uniform(-0.5, 0.5, (40, 7))
     acts[:, 6] = -1.0
     acts[30, 6] = 1.0
