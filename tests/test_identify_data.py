@@ -35,7 +35,6 @@ def test_reads_com_tracks_with_missing_samples(tmp_path):
         ("flight,time,x,y,z\n", 1, None),  # unknown header
         (GOOD + "a,0.5,1,zz,1\n", 12, "y"),  # not a number
         (GOOD + "a,0.5,1,2\n", 12, "z"),  # missing field
-        (GOOD + "a,0.5,1,nan,1\n", 12, "y"),  # partly missing position
         (GOOD + "a,0.05,1,1,1\n", 12, "t"),  # repeated time
         (GOOD + "a,0.5,inf,1,1\n", 12, "x"),  # infinite
         (GOOD + "a,nan,1,1,1\n", 12, "t"),  # NaN time

@@ -3,7 +3,9 @@
 Usage::
 
     frisbee-gym identify FLIGHTS.csv [--model hummel-long] [--fit all|damping|none|CLo,CLa,...]
-        [--effects auto|none|wind,magnus,spin_lift,residual] [--report REPORT.json] [--plot FIG.png]
+        [--effects auto|none|wind,shear,magnus,spin_lift,residual] [--report REPORT.json] [--plot FIG.png]
+        [--disc mass=0.175,diameter=0.211,Ia=1.306e-3,Id=6.57e-4] [--prior hummel-long[:WIDTH]]
+        [--prior-release height=1.5:0.3,spin=130:30] [--holdout HELD.csv --holdout-window 1.5]
 
 Also ``python -m frisbee_gym.identify.cli ...``. Exit status: 0 done (a fit that stopped at its
 evaluation cap is reported with ``"converged": false`` and a warning), 2 bad arguments or a malformed
@@ -21,6 +23,8 @@ from .data import DataError, read_flights
 from .diagnose import identify
 from .effects import EFFECT_NAMES, parse_effects
 from .fit import parse_fit
+from .holdout import holdout_report
+from .priors import parse_disc, parse_priors
 from .report import build_report, format_table, plot_residuals, write_report
 
 
@@ -42,6 +46,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--marker-height", type=float, default=0.015,
                    help="marker plane height above the centre of mass, m (marker CSVs only)")
     p.add_argument("--spin-guess", type=float, default=50.0, help="starting spin, rad/s (clockwise from above > 0)")
+    p.add_argument("--disc", help="the disc: mass=KG,diameter=M (or area=M2),Ia=KGM2,Id=KGM2 (default: Ultrastar)")
+    p.add_argument("--prior", help="Gaussian priors on the 10 coefficients: PRESET[:WIDTH], std = WIDTH x "
+                   "max(|value|, typical), width 1 by default; the fit is then a MAP estimate")
+    p.add_argument("--prior-release", help="priors on every flight's release: height=MEAN:STD (m), spin=MEAN:STD "
+                   "(rad/s)")
+    p.add_argument("--holdout", help="CSV of held-out flights: predicted from their first --holdout-window s")
+    p.add_argument("--holdout-window", type=float, default=1.5, help="s of each held-out flight used to fit "
+                   "its initial conditions (default 1.5)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     return p
 
@@ -55,18 +67,34 @@ def main(argv: list[str] | None = None) -> int:
     try:
         fit = parse_fit(args.fit)
         effects = parse_effects(args.effects)
+        disc = parse_disc(args.disc)
+        priors = parse_priors(args.prior, args.prior_release)
+        if not (args.holdout_window > 0):
+            raise ValueError(f"--holdout-window must be positive, got {args.holdout_window}")
     except ValueError as exc:
         print(f"frisbee-gym identify: error: {exc}", file=sys.stderr)
         return 2
-    try:
-        data = read_flights(args.flights, marker_height=args.marker_height)
-    except (DataError, ValueError) as exc:
-        print(f"frisbee-gym identify: error: {args.flights}: {exc}", file=sys.stderr)
-        return 2
+    sets = {}
+    for path in (args.flights, args.holdout):
+        if path is None:
+            continue
+        try:
+            sets[path] = read_flights(path, marker_height=args.marker_height)
+        except (DataError, ValueError) as exc:
+            print(f"frisbee-gym identify: error: {path}: {exc}", file=sys.stderr)
+            return 2
+    data, held = sets[args.flights], sets.get(args.holdout)
     log = None if args.quiet else (lambda s: print(s, file=sys.stderr, flush=True))
     idn = identify(data, args.model, fit=fit, effects=effects, progress=not args.quiet, log=log,
-                   spin_guess=args.spin_guess)
+                   spin_guess=args.spin_guess, disc=disc, priors=priors or None)
     rep = build_report(idn, args.model)
+    if held is not None:
+        rep["holdout"] = holdout_report(idn.before, idn.after, held, args.model, window_s=args.holdout_window,
+                                        sigma=idn.sigma_m, disc=disc, priors=priors or None,
+                                        spin_guess=args.spin_guess)
+        for name, h in rep["holdout"].items():
+            print(f"held out {name}: rms over the predicted part {h['rms_before_m']:.3f} -> {h['rms_after_m']:.3f} m, "
+                  f"landing error {h['landing_error_before_m']:.2f} -> {h['landing_error_after_m']:.2f} m")
     print(format_table(rep))
     if args.report:
         write_report(rep, args.report)

@@ -6,9 +6,11 @@ Two CSV layouts are accepted (comma separated, one header line, ``#`` comment li
 * marker tracks, header ``flight,t,marker,x,y,z``: three markers per flight (the thesis's triangular
   array, Sec. 3.3.2), see :data:`MARKER_LAYOUT`.
 
-Positions are metres in the public frame (x downrange, y left, z up), times in seconds. A missing
-sample is ``NaN``, ``nan`` or an empty field in all three of x, y, z (a row with only some of them
-missing is malformed). Rows of one flight need not be contiguous; within a flight, times must be
+Positions are metres in the public frame (x downrange, y left, z up), times in seconds. Each of x, y,
+z may be missing on its own (``NaN``, ``nan`` or an empty field): a top-view camera gives x and y, a
+side camera x and z. A row with all three missing is a missing sample. A row ``x,y,0`` with z seen
+only there (at the end of a top-view flight) is the landing: the centre of mass at z = 0 at that
+time; it is an ordinary observed coordinate. Rows of one flight need not be contiguous; within a flight, times must be
 strictly increasing once sorted (a repeated time is an error). Any error raises :class:`DataError`
 naming the line and the column, and nothing is returned: a file is read whole or not at all.
 
@@ -61,7 +63,7 @@ class DataError(ValueError):
 
 @dataclass(frozen=True)
 class Flight:
-    """One measured flight: sample times and COM positions (NaN rows where not observed)."""
+    """One measured flight: sample times and COM positions (NaN where a coordinate is not observed)."""
 
     name: str
     t: np.ndarray  # (M,) strictly increasing, s
@@ -69,8 +71,14 @@ class Flight:
     normal: np.ndarray | None = None  # (M, 3) disc up-normal from markers, or None
 
     @property
+    def observed_axes(self) -> np.ndarray:
+        """(M, 3) bool: which coordinates of each sample are observed."""
+        return np.isfinite(self.position)
+
+    @property
     def observed(self) -> np.ndarray:
-        return np.all(np.isfinite(self.position), axis=1)
+        """(M,) bool: samples with at least one observed coordinate."""
+        return np.any(np.isfinite(self.position), axis=1)
 
     @property
     def n_observed(self) -> int:
@@ -93,6 +101,11 @@ class FlightSet:
     @property
     def n_samples(self) -> int:
         return sum(f.n_observed for f in self.flights)
+
+    @property
+    def n_coordinates(self) -> int:
+        """Observed coordinates over all flights (3 per sample for full tracks)."""
+        return sum(int(f.observed_axes.sum()) for f in self.flights)
 
     @property
     def names(self) -> list[str]:
@@ -125,7 +138,7 @@ def read_flights(
 
     Raises:
         DataError: for a missing/unknown header, a row with the wrong number of fields, a value that is
-            not a number, infinite, NaN in ``t``, partly missing positions, repeated times, an absurd
+            not a number, infinite, NaN in ``t``, a marker row with a partly missing position, repeated times, an absurd
             position (beyond ``max_abs_position`` m), a flight with fewer than :data:`MIN_SAMPLES`
             observed samples, a marker flight without exactly three markers, or an empty file.
     """
@@ -175,9 +188,9 @@ def read_flights(
         off = 3 if layout == "markers" else 2
         xyz = [_parse_float(r[off + k], lineno, c, allow_missing=True) for k, c in enumerate("xyz")]
         nan = [math.isnan(v) for v in xyz]
-        if any(nan) and not all(nan):
+        if layout == "markers" and any(nan) and not all(nan):  # a COM row may miss any axis on its own
             col = "xyz"[nan.index(True)]
-            raise DataError("partly missing position (x, y, z must be all present or all NaN)",
+            raise DataError("partly missing marker position (x, y, z must be all present or all NaN)",
                             line=lineno, column=col)
         for k, c in enumerate("xyz"):
             if abs(xyz[k]) > max_abs_position:
@@ -276,7 +289,8 @@ def _segments(mask: np.ndarray) -> list[np.ndarray]:
 def noise_sigma(flights: FlightSet | list[Flight], exclude: tuple[np.ndarray, ...] | None = None) -> float:
     """Per-axis measurement noise (m) estimated from the data alone.
 
-    Fourth differences of consecutive observed samples: for white noise of standard deviation s, the
+    Fourth differences of consecutive observed samples, per axis on that axis's observed samples
+    (so a top view gives the x, y noise; a lone landing z gives nothing): for white noise of standard deviation s, the
     fourth difference has variance 70 s^2, and a smooth flight contributes only ``x'''' dt^4`` (about
     1e-8 m at 200 Hz). Robust (1.4826 MAD) so outliers do not inflate it. Returns 0.0 when there are
     too few consecutive samples.
@@ -284,13 +298,13 @@ def noise_sigma(flights: FlightSet | list[Flight], exclude: tuple[np.ndarray, ..
     fl = flights.flights if isinstance(flights, FlightSet) else flights
     vals = []
     for i, f in enumerate(fl):
-        ok = f.observed.copy()
-        if exclude is not None and len(exclude) > i:
-            ok &= ~exclude[i]
-        for seg in _segments(ok):
-            if len(seg) >= 5:
-                d4 = np.diff(f.position[seg], n=4, axis=0)
-                vals.append(d4.ravel())
+        for a in range(3):
+            ok = f.observed_axes[:, a].copy()
+            if exclude is not None and len(exclude) > i:
+                ok &= ~exclude[i]
+            for seg in _segments(ok):
+                if len(seg) >= 5:
+                    vals.append(np.diff(f.position[seg, a], n=4))
     if not vals:
         return 0.0
     v = np.concatenate(vals)
@@ -300,9 +314,10 @@ def noise_sigma(flights: FlightSet | list[Flight], exclude: tuple[np.ndarray, ..
 def flag_outliers(flights: FlightSet, *, threshold: float = 8.0, half_window: int = 5) -> FlightSet:
     """Mark isolated spikes as outliers, from the data alone (no model).
 
-    Each observed sample is predicted by a quadratic in t through its ``half_window`` neighbours on
-    either side (the sample itself left out); a sample is flagged when its 3-D deviation exceeds
-    ``threshold`` times the robust per-axis noise (times the leverage factor) and it is the largest
+    Each observed coordinate is predicted by a quadratic in t through its ``half_window`` neighbours
+    on either side where that coordinate is observed (the sample itself left out); a sample is flagged
+    when its deviation over its observed coordinates (rms per axis) exceeds ``threshold`` times the
+    robust per-axis noise (times the leverage factor) and it is the largest
     deviation in its window. Repeated until nothing more is flagged, so a large spike does not hide
     or condemn its neighbours. Returns a copy with ``outliers`` set (one boolean mask per flight).
     """
@@ -314,8 +329,7 @@ def flag_outliers(flights: FlightSet, *, threshold: float = 8.0, half_window: in
             masks.append(out)
             continue
         for _ in range(200):
-            ok = f.observed & ~out
-            dev = _loo_deviation(f.t, f.position, ok, half_window)
+            dev = _sample_deviation(f, ~out, half_window)
             bad = dev > threshold * sigma
             if not np.any(bad):
                 break
@@ -332,9 +346,23 @@ def flag_outliers(flights: FlightSet, *, threshold: float = 8.0, half_window: in
     return FlightSet(flights=flights.flights, source=flights.source, layout=flights.layout, outliers=tuple(masks))
 
 
+def _sample_deviation(f: Flight, keep: np.ndarray, hw: int) -> np.ndarray:
+    """Per sample: the rms over its observed coordinates of :func:`_loo_deviation`, NaN if none."""
+    dev = np.full((len(f.t), 3), np.nan)
+    masks = [f.observed_axes[:, a] & keep for a in range(3)]
+    left = [0, 1, 2]
+    while left:  # axes observed at the same samples share their neighbours: one pass for them
+        group = [b for b in left if np.array_equal(masks[b], masks[left[0]])]
+        left = [b for b in left if b not in group]
+        dev[:, group] = _loo_deviation(f.t, f.position[:, group], masks[group[0]], hw)
+    n = np.sum(np.isfinite(dev), axis=1)
+    return np.where(n > 0, np.sqrt(np.nansum(dev ** 2, axis=1) / np.maximum(n, 1)), np.nan)
+
+
 def _loo_deviation(t: np.ndarray, p: np.ndarray, ok: np.ndarray, hw: int) -> np.ndarray:
-    """|p_i - quadratic prediction from neighbours| / sqrt(1 + leverage), NaN where not computable."""
-    dev = np.full(len(t), np.nan)
+    """|p_i - quadratic prediction from neighbours| / sqrt(1 + leverage) per column of p (M, k), NaN
+    where not computable."""
+    dev = np.full(p.shape, np.nan)
     idx = np.nonzero(ok)[0]
     n = len(idx)
     for k in range(n):
@@ -352,5 +380,5 @@ def _loo_deviation(t: np.ndarray, p: np.ndarray, ok: np.ndarray, hw: int) -> np.
         pred = coef[-1]  # value at tc = 0
         AtA_inv = np.linalg.pinv(A.T @ A)
         lev = AtA_inv[-1, -1]
-        dev[i] = np.linalg.norm(p[i] - pred) / math.sqrt(1.0 + lev) / math.sqrt(3.0)
+        dev[i] = np.abs(p[i] - pred) / math.sqrt(1.0 + lev)
     return dev

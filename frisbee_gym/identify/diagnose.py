@@ -39,11 +39,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import stats
 
-from frisbee_gym.physics import PARAM_INDEX, normal_up
+from frisbee_gym.physics import PARAM_INDEX, Air, Disc, normal_up
 
 from .data import FlightSet, flag_outliers, noise_sigma
 from .effects import LIBRARY, Effect, residual_effect, residual_library
 from .fit import FitResult, Problem, fit_flights, parse_fit
+from .priors import Priors
 
 AXES = ("drag", "lift", "side")
 #: EBIC units by which the generic residual must beat the best named effect to be chosen instead of it.
@@ -55,7 +56,12 @@ FINAL_MAX_NFEV = 300
 def aero_axes(states: np.ndarray, params: np.ndarray) -> np.ndarray:
     """Unit vectors (n, 3, 3) [e_D, e_L, e_S] along public states (n, 13) with parameter row(s) params."""
     p = np.atleast_2d(params)
-    wind = p[:, [PARAM_INDEX["wind_x"], PARAM_INDEX["wind_y"], PARAM_INDEX["wind_z"]]]
+    wind = p[:, [PARAM_INDEX["wind_x"], PARAM_INDEX["wind_y"], PARAM_INDEX["wind_z"]]] * np.ones((len(states), 1))
+    z0, zref = p[:, PARAM_INDEX["wind_z0"]], p[:, PARAM_INDEX["wind_zref"]]
+    if np.any(z0 > 0):  # the log-law profile (frisbee_gym.physics.kernels.wind_scale) on the horizontal part
+        h = np.maximum(states[:, 2], 0.0)
+        scale = np.log1p(h / np.where(z0 > 0, z0, 1.0)) / np.log1p(zref / np.where(z0 > 0, z0, 1.0))
+        wind[:, :2] *= np.where(z0 > 0, scale, 1.0)[:, None]
     v = states[:, 3:6] - wind
     ev = v / np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-12)
     n = normal_up(states)
@@ -82,6 +88,23 @@ def ljung_box(x: np.ndarray, lags: int | None = None) -> tuple[float, float, int
     return q, float(stats.chi2.sf(q, h)), h
 
 
+def residual_axes(res: FitResult, i: int, min_samples: int = 10) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+    """Flight i's residual on the axes the diagnostics use: ``(names, projected (n, k), residual (n, 3))``.
+
+    Where all three coordinates are observed at every used sample: the aerodynamic axes
+    (drag, lift, side) along the fitted trajectory. Otherwise (a top or side view) the projection of
+    an incomplete vector is undefined, so the public axes that are observed at ``min_samples`` or more
+    samples (x, y for a top view; a lone landing z is left out), NaN where not observed."""
+    rr = res.residuals[i]
+    ok = np.any(np.isfinite(rr), axis=1)
+    r = rr[ok]
+    if np.all(np.isfinite(r)):
+        axes = aero_axes(res.states[i][ok], res.params[i])
+        return AXES, np.einsum("nij,nj->ni", axes, r), r
+    keep = [a for a in range(3) if np.isfinite(r[:, a]).sum() >= min_samples]
+    return tuple("xyz"[a] for a in keep), r[:, keep], r
+
+
 @dataclass
 class Diagnostics:
     per_flight: list[dict]  # one dict per flight: rms/mean/ljung-box p per axis
@@ -95,16 +118,14 @@ def diagnose(res: FitResult, data: FlightSet, *, sigma: float, alpha: float = 0.
     """Residual diagnostics of a fit (see the module docstring)."""
     per, pvals = [], []
     for i, f in enumerate(data.flights):
-        ok = np.all(np.isfinite(res.residuals[i]), axis=1)
-        r = res.residuals[i][ok]
-        axes = aero_axes(res.states[i][ok], res.params[i])
-        proj = np.einsum("nij,nj->ni", axes, r)
-        d = {"flight": f.name, "n": int(ok.sum()), "rms_m": float(np.sqrt(np.mean(np.sum(r ** 2, axis=1))))}
-        for k, ax in enumerate(AXES):
+        names, proj, r = residual_axes(res, i)
+        d = {"flight": f.name, "n": int(len(r)), "axes": list(names),
+             "rms_m": float(np.sqrt(np.mean(np.nansum(r ** 2, axis=1))))}
+        for k, ax in enumerate(names):
+            x = proj[:, k][np.isfinite(proj[:, k])]
             # winsorise at 4 sigma so that a stray outlier does not decide the whiteness test
-            x = np.clip(proj[:, k], -4 * sigma, 4 * sigma)
-            q, p, h = ljung_box(x)
-            d[ax] = {"rms_m": float(np.sqrt(np.mean(proj[:, k] ** 2))), "mean_m": float(np.mean(proj[:, k])),
+            q, p, h = ljung_box(np.clip(x, -4 * sigma, 4 * sigma))
+            d[ax] = {"rms_m": float(np.sqrt(np.mean(x ** 2))), "mean_m": float(np.mean(x)),
                      "ljung_box_q": q, "p_white": p, "lags": h}
             pvals.append(p)
         per.append(d)
@@ -118,14 +139,15 @@ def signature_scores(prob: Problem, u: np.ndarray, candidates: dict[str, Effect]
     """Score statistic and correlation of the residual with each candidate's signature.
 
     Returns (scores, orthogonalised signature columns per column name, residual)."""
-    cols, typ, owner = [], [], []
+    cols, typ, fixed, owner = [], [], [], []
     for name, e in candidates.items():
         for c, t in zip(e.columns, e.typical, strict=True):
             cols.append(PARAM_INDEX[c])
             typ.append(t)
-            owner.append((name, c))
+            fixed.append(tuple((PARAM_INDEX[fc], v) for fc, v in e.fixed))
+            owner.append((name, _sig_key(name, c)))
     r = prob.residual(u)
-    J = prob.jacobian(u, extra_cols=tuple(cols), extra_typ=tuple(typ))
+    J = prob.jacobian(u, extra_cols=tuple(cols), extra_typ=tuple(typ), extra_fixed=tuple(fixed))
     Jf, Jc = J[:, : prob.n_u], J[:, prob.n_u:]
     # remove what the fitted parameters can absorb
     if Jf.shape[1]:
@@ -135,11 +157,18 @@ def signature_scores(prob: Problem, u: np.ndarray, candidates: dict[str, Effect]
     rr = float(r @ r)
     scores = {}
     for name, e in candidates.items():
-        A = np.stack([by_col[c] for c in e.columns], axis=1)
+        A = np.stack([by_col[_sig_key(name, c)] for c in e.columns], axis=1)
         coef, *_ = np.linalg.lstsq(A, r, rcond=1e-10)
         expl = float(np.sum((A @ coef) ** 2))
         scores[name] = {"score": expl / sigma ** 2, "correlation": math.sqrt(max(expl, 0.0) / max(rr, 1e-300))}
     return scores, by_col, r
+
+
+def _sig_key(name: str, column: str) -> str:
+    """Key of a candidate's signature column: the column itself for the generic residual's one-term
+    candidates (named by their column), ``effect:column`` for named effects (wind and shear share a
+    column but not its signature)."""
+    return column if name == column else f"{name}:{column}"
 
 
 def _forward_select(by_col: dict[str, np.ndarray], r: np.ndarray, columns: tuple[str, ...], n: int,
@@ -193,7 +222,8 @@ class Identification:
 
 
 def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[str, ...] | None = None,
-             max_rounds: int = 4, progress: bool = False, log=None, spin_guess: float = 50.0) -> Identification:
+             max_rounds: int = 4, progress: bool = False, log=None, spin_guess: float = 50.0,
+             disc: Disc | None = None, air: Air | None = None, priors: Priors | None = None) -> Identification:
     """The whole loop: fit the declared model, diagnose, add effects that pay for themselves, refit.
 
     Args:
@@ -204,6 +234,10 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
             = add exactly these (no selection).
         max_rounds: at most this many effects are added automatically.
         log: callable taking a line of text (progress messages), or None.
+        spin_guess: starting spin, rad/s (clockwise from above > 0).
+        disc: the disc's mass properties and size (default the thesis's Ultrastar).
+        air: density, gravity (and a known wind, held).
+        priors: Gaussian priors on coefficients and releases: every fit is then a MAP estimate.
     """
     say = log or (lambda s: None)
     fit_t = parse_fit(fit)
@@ -212,11 +246,10 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
     sigma = max(noise_sigma(data, data.outliers), 1e-5)
     say(f"{data.n_flights} flights, {data.n_samples} samples, {n_out} outliers flagged, "
         f"noise {1e3 * sigma:.2f} mm per axis (from the data)")
-    base = fit_flights(data, model, fit=fit_t, noise_m=sigma, progress=progress, desc="declared model",
-                       spin_guess=spin_guess)
-    say(f"declared model: rms {1e3 * base.rms_m:.2f} mm ({base.nfev} evaluations, {base.wall_s:.1f} s)")
-    diag0 = diagnose(base, data, sigma=sigma)
+    opts = {"disc": disc, "air": air, "priors": priors}
+    base = declared_fit(data, model, fit_t, sigma, opts, spin_guess=spin_guess, progress=progress, say=say)
     current, added, rounds, dropped = base, [], [], []
+    best_declared = [base]  # every fit of the declared model the loop makes; "before" is the best
     start: dict[str, dict[str, float]] = {}
 
     def refit(names_cols: list[tuple[str, Effect]], desc: str) -> FitResult:
@@ -225,18 +258,18 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
         effs = tuple(e for _, e in names_cols)
         warm = fit_flights(data, model, fit=fit_t, effects=effs, initial_thesis=current.initial_thesis,
                            effect_start=start, noise_m=sigma, progress=progress, desc=desc + " (warm)",
-                           coef_start=current.coefficients)
+                           coef_start=current.coefficients, **opts)
         if warm.ssr / warm.n_residuals < 1.5 * sigma ** 2:  # at the noise already
             return warm
         fresh = fit_flights(data, model, fit=fit_t, effects=effs, effect_start=start, noise_m=sigma,
-                            progress=progress, desc=desc + " (fresh)", spin_guess=spin_guess)
-        return warm if warm.ssr <= fresh.ssr else fresh
+                            progress=progress, desc=desc + " (fresh)", spin_guess=spin_guess, **opts)
+        return warm if warm.cost <= fresh.cost else fresh
 
     chosen: list[tuple[str, Effect]] = []
     if effects is not None:
         for name in effects:
             if name == "residual":
-                prob, u = _problem_of(current, data, model, fit_t, chosen, start)
+                prob, u = _problem_of(opts, sigma, current, data, model, fit_t, chosen, start)
                 cols = residual_library(fit_t)
                 cand = {c: residual_effect((c,)) for c in cols}
                 _, by_col, r = signature_scores(prob, u, cand, sigma)
@@ -250,17 +283,18 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
             added = [n for n, _ in chosen]
     else:
         for rnd in range(max_rounds):
-            left = {n: e for n, e in LIBRARY.items() if n not in [c for c, _ in chosen]}
+            left = {n: e for n, e in LIBRARY.items() if n not in [c for c, _ in chosen]
+                    and not any(e.conflicts(c) for _, c in chosen)}
             gen_cols = residual_library(fit_t) if "residual" not in [c for c, _ in chosen] else ()
             cands = dict(left)
             cands.update({c: residual_effect((c,)) for c in gen_cols})
             if not cands:
                 break
-            prob, u = _problem_of(current, data, model, fit_t, chosen, start)
+            prob, u = _problem_of(opts, sigma, current, data, model, fit_t, chosen, start)
             scores, by_col, r = signature_scores(prob, u, cands, sigma)
             n = len(r)
             k0 = current.n_parameters
-            e0 = ebic(current.ssr, n, k0)
+            e0 = ebic(current.cost, n, k0)
             trials = []
             n_models = len(left) + (1 if gen_cols else 0)
             # refit only the two named candidates with the largest linearised chi^2 drop, and only if
@@ -274,7 +308,7 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
                     continue
                 res = refit([*chosen, (name, e)], f"+{name}")
                 trials.append({"effect": name, "score": scores[name]["score"], "refit": True, "res": res,
-                               "ebic": ebic(res.ssr, n, res.n_parameters, n_models), "cols": None,
+                               "ebic": ebic(res.cost, n, res.n_parameters, n_models), "cols": None,
                                "eff": e, "n_models": n_models})
             if gen_cols:
                 sel = gen_sel
@@ -287,7 +321,7 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
                     res = refit([*chosen, ("residual", eff)], "+residual")
                     nm = math.comb(len(gen_cols), len(sel)) * n_models
                     trials.append({"effect": "residual", "score": None, "refit": True, "res": res,
-                                   "ebic": ebic(res.ssr, n, res.n_parameters, nm), "cols": sel, "eff": eff,
+                                   "ebic": ebic(res.cost, n, res.n_parameters, nm), "cols": sel, "eff": eff,
                                    "n_models": nm})
             # A candidate can lose only because its fit stopped in a worse basin (the warm and fresh
             # starts both missed). Refit every other candidate once more from the leader's solution
@@ -299,11 +333,12 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
                 for t in fitted:
                     if t is lead:
                         continue
-                    again = _refit_from(lead["res"], data, model, fit_t, sigma, (*(e for _, e in chosen), t["eff"]),
-                                        start, progress, f"+{t['effect']} (from the leader's solution)")
-                    if again.ssr < t["res"].ssr:
+                    again = _refit_from(opts, lead["res"], data, model, fit_t, sigma,
+                                        (*(e for _, e in chosen), t["eff"]), start, progress,
+                                        f"+{t['effect']} (from the leader's solution)")
+                    if again.cost < t["res"].cost:
                         t["res"] = again
-                        t["ebic"] = ebic(again.ssr, n, again.n_parameters, t["n_models"])
+                        t["ebic"] = ebic(again.cost, n, again.n_parameters, t["n_models"])
             for t in trials:  # Wald statistic of the effect's own parameters, for the report
                 if t.get("refit"):
                     v = t["res"].effects.get(t["effect"], {"params": {}, "std": {}})
@@ -321,13 +356,15 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
             if best is not None and best["ebic"] < e0:
                 # likelihood-ratio check against a refit WITHOUT the effect from the trial's solution: an
                 # improvement that only came from converging better elsewhere must not bring in an effect
-                null = _refit_from(best["res"], data, model, fit_t, sigma, (e for _, e in chosen), start,
+                null = _refit_from(opts, best["res"], data, model, fit_t, sigma, (e for _, e in chosen), start,
                                    progress, "null check")
-                e_null = ebic(null.ssr, n, null.n_parameters)
+                if not chosen:
+                    best_declared.append(null)
+                e_null = ebic(null.cost, n, null.n_parameters)
                 if e_null <= best["ebic"]:
                     say(f"round {rnd + 1}: {best['effect']} only helped convergence (EBIC without it "
                         f"{e_null:.1f}); kept the better fit without it")
-                    if null.ssr < current.ssr:
+                    if null.cost < current.cost:
                         current = null
                     best = None
             rounds.append({
@@ -347,34 +384,51 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
             start = {k: dict(v["params"]) for k, v in current.effects.items()}
             say(f"round {rnd + 1}: added {name} (EBIC {e0:.1f} -> {best['ebic']:.1f}), "
                 f"rms {1e3 * current.rms_m:.2f} mm")
-        current, chosen, dropped = _backward(data, model, fit_t, sigma, current, chosen, start, progress, say)
+        current, chosen, dropped = _backward(opts, data, model, fit_t, sigma, current, chosen, start, progress, say)
         added = [name for name, _ in chosen]
     if (added or effects is not None) and not current.success:
         # the final model's fit ran out of evaluations (LM crawling along a valley): continue it from where
         # it stopped, with a larger cap, so the reported values and their std are those of a minimum
-        more = _refit_from(current, data, model, fit_t, sigma, (e for _, e in chosen),
+        more = _refit_from(opts, current, data, model, fit_t, sigma, (e for _, e in chosen),
                            {k: dict(v["params"]) for k, v in current.effects.items()}, progress,
                            "final fit, continued", max_nfev=FINAL_MAX_NFEV)
-        if more.ssr <= current.ssr:
-            say(f"final fit continued: chi^2 {current.ssr / sigma ** 2:.1f} -> {more.ssr / sigma ** 2:.1f} "
+        if more.cost <= current.cost:
+            say(f"final fit continued: chi^2 {current.cost / sigma ** 2:.1f} -> {more.cost / sigma ** 2:.1f} "
                 f"({more.message})")
             current = more
+    # "before" is the best fit of the declared model the loop found (a null check can beat the first
+    # one); with nothing added, that fit is also "after", so that before = after
+    base = min(best_declared, key=lambda r: r.cost)
+    if not chosen and base.cost < current.cost:
+        current = base
+    diag0 = diagnose(base, data, sigma=sigma)
     diag1 = diagnose(current, data, sigma=sigma)
     return Identification(before=base, after=current, effects_added=added, data=data, sigma_m=sigma,
                           diagnostics_before=diag0, diagnostics_after=diag1, rounds=rounds,
                           model=model if isinstance(model, str) else model.name, fit=fit_t, dropped=dropped)
 
 
-def _refit_from(res: FitResult, data, model, fit_t, sigma, effects, effect_start, progress, desc,
+def declared_fit(data: FlightSet, model, fit_t: tuple[str, ...], sigma: float, opts: dict, *,
+                 spin_guess: float = 50.0, progress: bool = False, say=None) -> FitResult:
+    """The declared model's first fit (:func:`.fit.fit_flights`' staged start, or its continuation over
+    the time horizon for long flights)."""
+    say = say or (lambda s: None)
+    res = fit_flights(data, model, fit=fit_t, noise_m=sigma, progress=progress, desc="declared model",
+                      spin_guess=spin_guess, **opts)
+    say(f"declared model: rms {1e3 * res.rms_m:.2f} mm ({res.nfev} evaluations, {res.wall_s:.1f} s)")
+    return res
+
+
+def _refit_from(opts: dict, res: FitResult, data, model, fit_t, sigma, effects, effect_start, progress, desc,
                 **kw) -> FitResult:
     """The fit with ``effects`` started from solution ``res`` (its initial conditions and coefficients);
-    ``kw`` goes to :func:`.fit.fit_flights`."""
+    ``opts`` (disc, air, priors) and ``kw`` go to :func:`.fit.fit_flights`."""
     return fit_flights(data, model, fit=fit_t, effects=tuple(effects), initial_thesis=res.initial_thesis,
                        effect_start=effect_start, noise_m=sigma, coef_start=res.coefficients, progress=progress,
-                       desc=desc, **kw)
+                       desc=desc, **opts, **kw)
 
 
-def _backward(data, model, fit_t, sigma, current, chosen, start, progress, say):
+def _backward(opts, data, model, fit_t, sigma, current, chosen, start, progress, say):
     """After the forward rounds. First a swap: if the generic residual was chosen, each unchosen named
     effect is fitted in its place, and the best one replaces it when its EBIC is within
     :data:`GENERIC_MARGIN` of the residual's (the same preference as in the rounds, for named effects
@@ -389,15 +443,15 @@ def _backward(data, model, fit_t, sigma, current, chosen, start, progress, say):
         # ranked it out) or lost by less than the margin: try each unchosen named effect in its place
         i = names.index("residual")
         n = current.n_residuals
-        e_cur = ebic(current.ssr, n, current.n_parameters)
+        e_cur = ebic(current.cost, n, current.n_parameters)
         swap = None
         for name, eff in LIBRARY.items():
-            if name in names:
-                continue
             trial = chosen[:i] + [(name, eff)] + chosen[i + 1:]
-            res = _refit_from(current, data, model, fit_t, sigma, (e for _, e in trial), start, progress,
+            if name in names or any(eff.conflicts(c) for _, c in trial if c is not eff):
+                continue
+            res = _refit_from(opts, current, data, model, fit_t, sigma, (e for _, e in trial), start, progress,
                               f"residual -> {name}")
-            e_s = ebic(res.ssr, n, res.n_parameters)
+            e_s = ebic(res.cost, n, res.n_parameters)
             if e_s < e_cur + GENERIC_MARGIN and (swap is None or e_s < swap[0]):
                 swap = (e_s, name, trial, res)
         if swap is not None:
@@ -409,13 +463,13 @@ def _backward(data, model, fit_t, sigma, current, chosen, start, progress, say):
             current = res
     while len(chosen) >= 2:
         n = current.n_residuals
-        e_full = ebic(current.ssr, n, current.n_parameters)
+        e_full = ebic(current.cost, n, current.n_parameters)
         best = None
         for i, (name, _) in enumerate(chosen):
             rest = chosen[:i] + chosen[i + 1:]
-            res = _refit_from(current, data, model, fit_t, sigma, (e for _, e in rest), start, progress,
+            res = _refit_from(opts, current, data, model, fit_t, sigma, (e for _, e in rest), start, progress,
                               f"-{name}")
-            e_r = ebic(res.ssr, n, res.n_parameters)
+            e_r = ebic(res.cost, n, res.n_parameters)
             if e_r <= e_full and (best is None or e_r < best[0]):
                 best = (e_r, i, res)
         if best is None:
@@ -429,8 +483,10 @@ def _backward(data, model, fit_t, sigma, current, chosen, start, progress, say):
     return current, chosen, dropped
 
 
-def _problem_of(res: FitResult, data: FlightSet, model, fit_t, chosen, start) -> tuple[Problem, np.ndarray]:
+def _problem_of(opts: dict, sigma: float, res: FitResult, data: FlightSet, model, fit_t, chosen, start
+                ) -> tuple[Problem, np.ndarray]:
     """A Problem positioned at the solution ``res`` (u = 0 there)."""
     prob = Problem(data, model, fit=fit_t, effects=tuple(e for _, e in chosen), initial_thesis=res.initial_thesis,
-                   effect_start=start, coef_start=res.coefficients)
+                   effect_start=start, coef_start=res.coefficients, disc=opts.get("disc"), air=opts.get("air"),
+                   priors=opts.get("priors"), sigma=sigma)
     return prob, np.zeros(prob.n_u)

@@ -16,6 +16,21 @@ Named effects (parameter names as they appear in the report):
 
       v_rel = v - (wx, wy, wz)                                   -> columns wind_x, wind_y, wind_z
 
+* ``shear``: a horizontal wind that grows with height, the neutral log law of the surface layer
+  (the flight core's :func:`frisbee_gym.physics.kernels.wind_scale`), given by its value at
+  :data:`SHEAR_ZREF` = 1.5 m (about the release height, where the shotshaper authors quote theirs)
+  with the roughness length held at :data:`SHEAR_Z0` = 0.1 m::
+
+      v_rel = v - (wx, wy, 0) ln(1 + z/z0) / ln(1 + zref/z0)     -> columns wind_x, wind_y
+                                                                    (wind_z0 = z0, wind_zref = zref)
+
+  z0 is held, not fitted: it enters through a logarithm, so over the 0-10 m a throw spans a factor
+  of 3 in z0 changes the profile's shape little while it trades against the wind's size; two
+  throws cannot separate them, and a free z0 near 0 makes the profile singular at the ground. 0.1 m
+  is long grass (Stull 1988, Fig. 9.6) and the authors' own value. No vertical component: the
+  surface layer's mean wind is horizontal. ``wind`` and ``shear`` share their columns, so at most
+  one of them is in a model; which one the data prefer is decided by the same EBIC as any effect.
+
 * ``magnus``: the Robins-Magnus side force the thesis neglects (Sec. 3.3.1, 3.4.1), proportional to
   the spin parameter::
 
@@ -62,13 +77,21 @@ class Effect:
     typical: tuple[float, ...]
     units: tuple[str, ...]
     equation: str
+    #: parameter-matrix columns the effect sets to a fixed value (``(column, value)``), e.g. the
+    #: roughness length of ``shear``
+    fixed: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
         if not (len(self.params) == len(self.columns) == len(self.typical) == len(self.units)):
             raise ValueError(f"effect {self.name}: params, columns, typical, units differ in length")
-        for c in self.columns:
+        for c in (*self.columns, *(c for c, _ in self.fixed)):
             if c not in PARAM_INDEX:
                 raise ValueError(f"effect {self.name}: unknown parameter column {c!r}")
+
+    def conflicts(self, other: Effect) -> bool:
+        """True if the two effects write the same parameter-matrix columns (e.g. wind and shear)."""
+        mine = set(self.columns) | {c for c, _ in self.fixed}
+        return bool(mine & (set(other.columns) | {c for c, _ in other.fixed}))
 
     @property
     def k(self) -> int:
@@ -87,6 +110,19 @@ WIND = Effect(
     units=("m/s", "m/s", "m/s"),
     equation="steady wind: v_rel = v - (wx, wy, wz), public frame, the velocity the air moves with",
 )
+#: Roughness length (m) and reference height (m) of the ``shear`` effect's log-law profile.
+SHEAR_Z0 = 0.1
+SHEAR_ZREF = 1.5
+SHEAR = Effect(
+    name="shear",
+    params=("wx", "wy"),
+    columns=("wind_x", "wind_y"),
+    typical=(1.0, 1.0),
+    units=("m/s", "m/s"),
+    equation=f"log-law wind: v_rel = v - (wx, wy, 0) ln(1 + z/z0) / ln(1 + zref/z0), (wx, wy) the wind at "
+    f"zref = {SHEAR_ZREF:g} m, roughness z0 = {SHEAR_Z0:g} m held",
+    fixed=(("wind_z0", SHEAR_Z0), ("wind_zref", SHEAR_ZREF)),
+)
 MAGNUS = Effect(
     name="magnus",
     params=("CS_S",),
@@ -104,7 +140,7 @@ SPIN_LIFT = Effect(
     equation="spin-dependent lift and drag: dCL = CL_S S, dCD = CD_S S",
 )
 
-LIBRARY: dict[str, Effect] = {e.name: e for e in (WIND, MAGNUS, SPIN_LIFT)}
+LIBRARY: dict[str, Effect] = {e.name: e for e in (WIND, SHEAR, MAGNUS, SPIN_LIFT)}
 EFFECT_NAMES: tuple[str, ...] = (*LIBRARY, "residual")
 
 

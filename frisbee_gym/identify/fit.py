@@ -40,6 +40,7 @@ from frisbee_gym.physics import (
 
 from .data import FlightSet
 from .effects import Effect
+from .priors import RELEASE_KEYS, Priors
 
 COEFFICIENT_NAMES: tuple[str, ...] = ("CLo", "CLa", "CDo", "CDa", "CMo", "CMa", "CRr", "CMq", "CRp", "CNr")
 #: Typical magnitudes (scaling and finite-difference steps) of the coefficients.
@@ -48,12 +49,25 @@ COEFF_TYPICAL = dict(CLo=0.1, CLa=0.5, CDo=0.05, CDa=0.2, CMo=0.02, CMa=0.1, CRr
 IC_NAMES: tuple[str, ...] = ("x", "y", "z", "vx", "vy", "vz", "phi", "theta", "phid", "thetad", "gammad", "gamma")
 IC_TYPICAL = np.array([0.1, 0.1, 0.1, 0.5, 0.5, 0.5, 0.05, 0.05, 1.0, 1.0, 5.0, 1.0])
 IC_FREE = np.array([True] * 11 + [False])  # gamma is unobservable from COM tracks
+#: Bounds on the initial conditions (thesis 12-state index -> (lo, hi)): the release between the
+#: ground and 20 m (z is down in the thesis state), the disc tilted less than 86 deg, and the spin
+#: below 400 rad/s either way (disc-golf drives: 120-150 rad/s). Data-free directions (the height of a
+#: top view) cannot run away.
+IC_BOUNDS: dict[int, tuple[float, float]] = {2: (-20.0, 0.0), 6: (-1.5, 1.5), 7: (-1.5, 1.5), 10: (-400.0, 400.0)}
 FIT_PRESETS = {
     "all": COEFFICIENT_NAMES,
     "damping": ("CMq", "CRp", "CNr"),
     "none": (),
 }
 FD_STEP = 1e-4  # forward-difference step in scaled units (typical x 1e-4)
+#: Physical bounds on the coefficients (code form, per radian): lift grows with alpha, the drag at zero
+#: lift is positive and grows with alpha^2, and the pitch, roll and spin damping oppose their rates
+#: (Hummel 2003 Table 3-2 signs). Wide enough that no measured disc (Ultrastar: CLa 1.9, CDo 0.18)
+#: sits near one; they only stop a fit the data cannot constrain from going unphysical.
+COEFF_BOUNDS: dict[str, tuple[float, float]] = {
+    "CLa": (0.05, 20.0), "CDo": (0.005, 2.0), "CDa": (0.0, 20.0),
+    "CMq": (-1.0, 0.0), "CRp": (-1.0, 0.0), "CNr": (-1e-2, 0.0),
+}
 #: Multi-core batch kernel: None lets simulate_batch decide (on for 8 or more flights).
 PARALLEL: bool | None = None
 
@@ -92,8 +106,8 @@ class FitResult:
     states: list[np.ndarray]  # per flight (M_i, 13) model states at the sample times
     params: np.ndarray  # (N, P) the parameter matrix of the solution
     rms_m: float  # sqrt(mean |p_model - p_measured|^2) over used samples
-    ssr: float  # sum of squared residuals over used samples (m^2)
-    n_residuals: int
+    ssr: float  # sum of squared residuals over the used samples' observed coordinates (m^2)
+    n_residuals: int  # observed coordinates used (3 per sample for full tracks)
     n_parameters: int
     nfev: int
     njev: int
@@ -103,6 +117,17 @@ class FitResult:
     sigma_m: float  # per-axis residual standard deviation (m)
     jac: np.ndarray | None = field(default=None, repr=False)
     u: np.ndarray | None = field(default=None, repr=False)
+    #: ssr plus the priors' rows (sigma^2 x the prior's chi^2): the MAP objective; = ssr without priors
+    cost: float = math.nan
+    n_samples: int = 0  # used samples (any coordinate observed)
+    #: posterior std / prior std per parameter with a prior (coefficients by name, release priors as
+    #: "flight:key"): near 1 the data say nothing about it, well below 1 they determine it
+    prior_ratio: dict[str, float] = field(default_factory=dict)
+    at_bound: list[str] = field(default_factory=list)  # coefficients that ended on a physical bound
+
+    def __post_init__(self) -> None:
+        if math.isnan(self.cost):
+            self.cost = self.ssr
 
 
 class Problem:
@@ -112,7 +137,8 @@ class Problem:
                  disc: Disc | None = None, air: Air | None = None, initial_thesis: np.ndarray,
                  effect_start: dict[str, dict[str, float]] | None = None, rtol: float = 1e-9,
                  atol: float | None = None, fit_ic: bool = True, horizon: float | None = None,
-                 coef_start: dict[str, float] | None = None):
+                 coef_start: dict[str, float] | None = None, priors: Priors | None = None,
+                 sigma: float = 1.0):
         self.data = data
         self.model = _linear(model)
         self.disc = disc or Disc()
@@ -123,6 +149,9 @@ class Problem:
         base = param_matrix(self.model, self.disc, self.air, 1)[0].astype(float)
         for name, v in (coef_start or {}).items():
             base[PARAM_INDEX[name]] = float(v)
+        for e in self.effects:
+            for col, v in e.fixed:
+                base[PARAM_INDEX[col]] = float(v)
         self.base = base
         # global parameters: (column index, typical, start value, label)
         g_cols, g_typ, g_start, g_label = [], [], [], []
@@ -140,9 +169,16 @@ class Problem:
                 g_label.append((e.name, pname, col))
         self.g_cols = np.array(g_cols, dtype=int)
         self.g_typ = np.array(g_typ, dtype=float)
-        self.g_start = np.array(g_start, dtype=float)
         self.g_label = g_label
         self.n_global = len(g_cols)
+        # physical bounds (COEFF_BOUNDS); a start on or beyond one is moved just inside
+        self.g_lo = np.full(self.n_global, -np.inf)
+        self.g_hi = np.full(self.n_global, np.inf)
+        for k, (kind, pname, _) in enumerate(g_label):
+            if kind == "coef" and pname in COEFF_BOUNDS:
+                self.g_lo[k], self.g_hi[k] = COEFF_BOUNDS[pname]
+        margin = 1e-6 * self.g_typ
+        self.g_start = np.clip(np.array(g_start, dtype=float), self.g_lo + margin, self.g_hi - margin)
         # per-flight data
         self.n_flights = data.n_flights
         outl = data.outliers if data.outliers else tuple(np.zeros(len(f.t), bool) for f in data.flights)
@@ -163,7 +199,11 @@ class Problem:
         self.ic_free = np.nonzero(IC_FREE)[0] if fit_ic else np.zeros(0, dtype=int)
         self.n_ic = len(self.ic_free)
         self.n_u = self.n_global + self.n_flights * self.n_ic
-        self.n_res = 3 * sum(self.m_used)
+        self.obs = [f.observed_axes[u] for f, u in zip(data.flights, self.used, strict=True)]  # (m_i, 3)
+        self.n_obs = [int(o.sum()) for o in self.obs]
+        self.n_res = sum(self.n_obs)
+        self.sigma = float(sigma)
+        self._prior_rows(priors or Priors())
         self._cache_key: bytes | None = None
         self._cache_pos: np.ndarray | None = None
         self._jac_key: tuple | None = None
@@ -204,21 +244,78 @@ class Problem:
         self.positions(u)
         return self._cache_states
 
-    def _flatten(self, pos: np.ndarray) -> np.ndarray:
-        parts = [pos[i, : self.m_used[i]] - self.meas[i] for i in range(self.n_flights)]
-        return np.concatenate([p.ravel() for p in parts])
+    def _prior_rows(self, priors: Priors) -> None:
+        """Prior rows ``sigma (p - mean) / std`` as a linear map of u: ``rows = A u + c``."""
+        idx, typ, mean, std, names = [], [], [], [], []
+        for k, (kind, pname, _) in enumerate(self.g_label):
+            if kind == "coef" and pname in priors.coefficients:
+                m, sd = priors.coefficients[pname]
+                idx.append(k)
+                typ.append(self.g_typ[k])
+                mean.append(m - self.g_start[k])
+                std.append(sd)
+                names.append(pname)
+        if self.n_ic:
+            free = list(self.ic_free)
+            for key, (m, sd) in priors.release.items():
+                j, sign = RELEASE_KEYS[key]
+                if j not in free:
+                    continue
+                for i in range(self.n_flights):
+                    idx.append(self.n_global + i * self.n_ic + free.index(j))
+                    typ.append(sign * IC_TYPICAL[j])
+                    mean.append(m - sign * self.s0[i, j])
+                    std.append(sd)
+                    names.append(f"{self.data.flights[i].name}:{key}")
+        n = len(idx)
+        self.prior_names = names
+        self.prior_std = np.array(std, dtype=float)
+        self.prior_A = np.zeros((n, self.n_u))
+        self.prior_A[np.arange(n), idx] = self.sigma * np.array(typ, dtype=float) / self.prior_std if n else 0.0
+        self.prior_c = -self.sigma * np.array(mean, dtype=float) / self.prior_std if n else np.zeros(0)
+        self.prior_idx = np.array(idx, dtype=int)
+        self.prior_scale = np.abs(np.array(typ, dtype=float))  # parameter units per u unit
 
-    def residual(self, u: np.ndarray) -> np.ndarray:
+    def _flatten(self, pos: np.ndarray) -> np.ndarray:
+        parts = [(pos[i, : self.m_used[i]] - self.meas[i])[self.obs[i]] for i in range(self.n_flights)]
+        return np.concatenate(parts)
+
+    def data_residual(self, u: np.ndarray) -> np.ndarray:
+        """Model minus measured at the used samples' observed coordinates (m)."""
         r = self._flatten(self.positions(u))
         if not np.all(np.isfinite(r)):  # a wild trial step: make it unattractive, never NaN
             r = np.where(np.isfinite(r), r, 1e3)
         return r
 
-    def jacobian(self, u: np.ndarray, extra_cols: tuple[int, ...] = (), extra_typ: tuple[float, ...] = ()
-                 ) -> np.ndarray:
+    def residual(self, u: np.ndarray) -> np.ndarray:
+        """The data residual, then the priors' rows (the MAP objective is its sum of squares)."""
+        if not len(self.prior_c):
+            return self.data_residual(u)
+        return np.concatenate([self.data_residual(u), self.prior_A @ u + self.prior_c])
+
+    def u_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds on u (the coefficients' physical bounds; everything else free)."""
+        lo = np.full(self.n_u, -np.inf)
+        hi = np.full(self.n_u, np.inf)
+        lo[: self.n_global] = (self.g_lo - self.g_start) / self.g_typ
+        hi[: self.n_global] = (self.g_hi - self.g_start) / self.g_typ
+        free = list(self.ic_free)
+        for j, (a, b) in IC_BOUNDS.items():
+            if j not in free:
+                continue
+            k = self.n_global + np.arange(self.n_flights) * self.n_ic + free.index(j)
+            # a start outside (or on) a bound keeps that side open rather than making the start infeasible
+            s0 = self.s0[:, j]
+            lo[k] = np.where(s0 > a, (a - s0) / IC_TYPICAL[j], -np.inf)
+            hi[k] = np.where(s0 < b, (b - s0) / IC_TYPICAL[j], np.inf)
+        return lo, hi
+
+    def jacobian(self, u: np.ndarray, extra_cols: tuple[int, ...] = (), extra_typ: tuple[float, ...] = (),
+                 extra_fixed: tuple[tuple[tuple[int, float], ...], ...] = ()) -> np.ndarray:
         """d residual / d u (n_res, n_u); with ``extra_cols`` also the columns of those parameter-matrix
-        entries (signatures of candidate effects), appended on the right."""
-        key = (u.tobytes(), tuple(extra_cols))
+        entries (signatures of candidate effects), appended on the right; ``extra_fixed[k]`` are
+        ``(column, value)`` pairs set while extra column k is perturbed (an effect's fixed columns)."""
+        key = (u.tobytes(), tuple(extra_cols), tuple(extra_fixed))
         if self._jac_key == key:
             return self._jac
         base_pos = self.positions(u)
@@ -228,8 +325,11 @@ class Problem:
         typ = list(self.g_typ) + list(extra_typ)
         fit_n = len(cols)
         rows, P, S = [], [], []
+        fixed = [()] * self.n_global + list(extra_fixed) + [()] * (len(extra_cols) - len(extra_fixed))
         for k in range(fit_n):
             p = params.copy()
+            for c, v in fixed[k]:
+                p[:, c] = v
             p[:, cols[k]] += FD_STEP * typ[k]
             P.append(p)
             S.append(s12)
@@ -240,26 +340,29 @@ class Problem:
             P.append(params)
             S.append(s)
             rows.append(np.arange(N))
+        n_prior = len(self.prior_c)
         if not rows:
-            return np.zeros((self.n_res, 0))
+            return np.zeros((self.n_res + n_prior, 0))
         rows_a = np.concatenate(rows)
         pos = self._fly(np.concatenate(P), np.concatenate(S), rows_a)[..., :3]
         n_tot = G + N * self.n_ic
-        J = np.zeros((self.n_res, n_tot + len(extra_cols)))
-        offs = np.concatenate([[0], np.cumsum(3 * np.array(self.m_used))])
+        J = np.zeros((self.n_res + n_prior, n_tot + len(extra_cols)))
+        offs = np.concatenate([[0], np.cumsum(self.n_obs)])
         b = 0
         for k in range(fit_n):
             d = (pos[b:b + N] - base_pos) / FD_STEP
             col = k if k < G else n_tot + (k - G)
             for i in range(N):
-                J[offs[i]:offs[i + 1], col] = d[i, : self.m_used[i]].ravel()
+                J[offs[i]:offs[i + 1], col] = d[i, : self.m_used[i]][self.obs[i]]
             b += N
         for jj, _ in enumerate(self.ic_free):
             d = (pos[b:b + N] - base_pos) / FD_STEP
             for i in range(N):
-                J[offs[i]:offs[i + 1], G + i * self.n_ic + jj] = d[i, : self.m_used[i]].ravel()
+                J[offs[i]:offs[i + 1], G + i * self.n_ic + jj] = d[i, : self.m_used[i]][self.obs[i]]
             b += N
         J[~np.isfinite(J)] = 0.0
+        if n_prior:
+            J[self.n_res:, :n_tot] = self.prior_A
         self._jac_key, self._jac = key, J
         return J
 
@@ -275,7 +378,7 @@ def fit_flights(data: FlightSet, model="hummel-long", *, fit: tuple[str, ...] | 
                 air: Air | None = None, noise_m: float | None = None, fit_ic: bool = True,
                 max_nfev: int = 60, rtol: float = 1e-6, chi2_tol: float = 0.1, spin_guess: float = 50.0,
                 coef_start: dict[str, float] | None = None, progress: bool = False, desc: str = "fit",
-                ) -> FitResult:
+                priors: Priors | None = None, horizon: float | None = None) -> FitResult:
     """Fit the Ch. 3 model (+ effects) and per-flight initial conditions to measured flights.
 
     Args:
@@ -286,7 +389,11 @@ def fit_flights(data: FlightSet, model="hummel-long", *, fit: tuple[str, ...] | 
         effects: candidate effects to include, their parameters estimated too.
         initial_thesis: (N, 12) starting initial conditions. Default: :func:`guess_initial`, refined by
             fitting the initial conditions alone (coefficients held) on growing time horizons
-            (0.5 s, 1 s, all) so that a poor guess of attitude and spin does not trap the fit.
+            (:func:`horizons`: 0.5 s, 1 s, all) so that a poor guess of attitude and spin does not trap
+            the fit. Flights longer than 3.3 s (horizons of 2 s and more) continue instead: the initial
+            conditions alone up to 1 s, then everything (coefficients, effects) on each longer horizon
+            from the shorter one's solution, then all. On the two shotshaper drives (6 s) that took
+            55 s to 79 mm against 415 s to 126 mm for the initial conditions alone up to all.
         effect_start: starting values of effect parameters, ``{effect: {param: value}}``.
         noise_m: per-axis noise for the robust loss scale; default from the data (:func:`.data.noise_sigma`).
         fit_ic: estimate the initial conditions too (default True).
@@ -296,6 +403,8 @@ def fit_flights(data: FlightSet, model="hummel-long", *, fit: tuple[str, ...] | 
         spin_guess: starting spin, rad/s, when the initial conditions are guessed.
         coef_start: starting coefficient values (default the model's), e.g. a previous fit's.
         progress: show a tqdm bar of iterations.
+        priors: Gaussian priors (:class:`.priors.Priors`): the fit is then a MAP estimate.
+        horizon: fit only the samples within this many seconds of each flight's first one.
     """
     from .data import noise_sigma
 
@@ -310,28 +419,60 @@ def fit_flights(data: FlightSet, model="hummel-long", *, fit: tuple[str, ...] | 
     nfev = njev = 0
     try:
         if initial_thesis is None:
-            initial_thesis = guess_initial(data, model, disc=disc, air=air, spin=spin_guess)
+            rel = priors.release if priors else {}
+            initial_thesis = guess_initial(data, model, disc=disc, air=air,
+                                           spin=rel.get("spin", (spin_guess, 0))[0],
+                                           height=rel.get("height", (1.0, 0))[0])
+            stages = horizons(data, horizon)
+            # long flights: the initial conditions alone up to 1 s, then everything on each longer horizon
+            long = [h for h in stages if h is not None and h > 1.0] if fit else []
+            if long:
+                stages = tuple(h for h in stages if h is not None and h <= 1.0)
             if fit_ic:
                 eff_start = dict(effect_start or {})
-                for horizon in (0.5, 1.0, None):
+                for stage in stages:
                     # initial conditions (and the effects' parameters) with the coefficients held
                     pre = Problem(data, model, fit=(), effects=effects, disc=disc, air=air,
                                   initial_thesis=initial_thesis, effect_start=eff_start, rtol=rtol,
-                                  horizon=horizon, coef_start=coef_start)
+                                  horizon=stage, coef_start=coef_start, priors=priors, sigma=sigma)
                     u, a, b, _, _ = _solve(pre, sigma, 40, 1.0, bar, robust=False)
                     nfev, njev = nfev + a, njev + b
                     initial_thesis = pre.unpack(u)[1]
                     if effects:
                         eff_start = _effect_values(pre, u)
                 effect_start = eff_start
+            for stage in long:  # continuation over the time horizon, coefficients and effects included
+                part = fit_flights(data, model, fit=fit, effects=effects, initial_thesis=initial_thesis,
+                                   effect_start=effect_start, disc=disc, air=air, noise_m=sigma, fit_ic=fit_ic,
+                                   max_nfev=max_nfev, rtol=rtol, chi2_tol=chi2_tol, coef_start=coef_start,
+                                   priors=priors, horizon=stage)
+                nfev, njev = nfev + part.nfev, njev + part.njev
+                initial_thesis, coef_start = part.initial_thesis, part.coefficients
+                effect_start = {k: dict(v["params"]) for k, v in part.effects.items()}
         prob = Problem(data, model, fit=fit, effects=effects, disc=disc, air=air, initial_thesis=initial_thesis,
-                       effect_start=effect_start, rtol=rtol, fit_ic=fit_ic, coef_start=coef_start)
+                       effect_start=effect_start, rtol=rtol, fit_ic=fit_ic, coef_start=coef_start, priors=priors,
+                       sigma=sigma, horizon=horizon)
         u, a, b, success, message = _solve(prob, sigma, max_nfev, chi2_tol, bar)
         nfev, njev = nfev + a, njev + b
     finally:
         if bar is not None:
             bar.close()
     return _result(prob, u, nfev, njev, success, message, time.perf_counter() - t_start)
+
+
+def horizons(data: FlightSet, horizon: float | None = None) -> tuple[float | None, ...]:
+    """The growing time horizons of the staged start: 0.5 s, 1 s, then doubling while below 0.6 x
+    the longest flight (2 s, 4 s for 6 s drives; none for flights up to 3.3 s), then the whole flight
+    (or ``horizon``)."""
+    longest = max(float(f.t[f.observed][-1] - f.t[f.observed][0]) for f in data.flights)
+    if horizon is not None:
+        longest = min(longest, horizon)
+    out: list[float | None] = [h for h in (0.5, 1.0) if h < longest]
+    h = 2.0
+    while h < 0.6 * longest:
+        out.append(h)
+        h *= 2.0
+    return (*out, horizon)
 
 
 def _effect_values(prob: Problem, u: np.ndarray) -> dict[str, dict[str, float]]:
@@ -366,11 +507,21 @@ def _solve(prob: Problem, sigma: float, max_nfev: int, chi2_tol: float, bar, rob
         return prob.jacobian(x)
 
     ftol = min(max(chi2_tol / max(prob.n_res, 1), 1e-12), 1e-2)
+    lo, hi = prob.u_bounds()
     sol = least_squares(prob.residual, u, jac=jac, method="lm", x_scale="jac", ftol=ftol, xtol=1e-10,
                         gtol=1e-12, max_nfev=max_nfev)
     u, nfev = sol.x, sol.nfev
     success = sol.status > 0
     message = str(sol.message)
+    if np.any(u < lo) or np.any(u > hi):
+        # Levenberg-Marquardt (unbounded, the fast path) left the physical bounds: continue with the
+        # bounded trust-region reflective method from its solution moved just inside them
+        inside = np.clip(u, lo + 1e-3 * (hi - lo).clip(max=1.0), hi - 1e-3 * (hi - lo).clip(max=1.0))
+        sol = least_squares(prob.residual, inside, jac=jac, method="trf", bounds=(lo, hi),
+                            x_scale="jac", ftol=ftol, xtol=1e-10, gtol=1e-12, max_nfev=max_nfev)
+        u, nfev = sol.x, nfev + sol.nfev
+        success = sol.status > 0
+        message = str(sol.message)
     if not robust:
         return u, nfev, counter[0], success, message
     r = prob.residual(u)
@@ -385,7 +536,7 @@ def _solve(prob: Problem, sigma: float, max_nfev: int, chi2_tol: float, bar, rob
 
     sol = least_squares(prob.residual, u, jac=jac, method="trf", loss="huber", f_scale=f_scale,
                         x_scale="jac", max_nfev=max(max_nfev - nfev, 5), xtol=1e-12, ftol=1e-12,
-                        gtol=1e-12, callback=callback)
+                        gtol=1e-12, callback=callback, bounds=(lo, hi))
     nfev += sol.nfev
     if 2.0 * sol.cost / s2 <= hist[0] + 1e-9:
         u = sol.x
@@ -404,16 +555,27 @@ def _solve(prob: Problem, sigma: float, max_nfev: int, chi2_tol: float, bar, rob
 
 def _result(prob: Problem, u: np.ndarray, nfev: int, njev: int, success: bool, message: str,
             wall: float) -> FitResult:
-    r = prob.residual(u)
-    J = prob.jacobian(u)
-    n, k = len(r), prob.n_u
+    r_all = prob.residual(u)
+    J_all = prob.jacobian(u)
+    n, k = prob.n_res, prob.n_u
+    r, J = r_all[:n], J_all[:n]
     ssr = float(r @ r)
+    cost = float(r_all @ r_all)
     s2 = ssr / max(n - k, 1)
-    JtJ = J.T @ J
+    # posterior precision J'J / s^2 + the priors' (diagonal in u); without priors cov = s^2 (J'J)^+
+    P = J.T @ J / s2
+    if len(prob.prior_c):
+        P[prob.prior_idx, prob.prior_idx] += (prob.prior_scale / prob.prior_std) ** 2
     # scale to unit diagonal before inverting (conditioning), pseudo-inverse for unobservable directions
-    d = np.sqrt(np.maximum(np.diag(JtJ), 1e-300))
-    cov_u = np.linalg.pinv(JtJ / np.outer(d, d), rcond=1e-12) / np.outer(d, d) * s2
+    d = np.sqrt(np.maximum(np.diag(P), 1e-300))
+    cov_u = np.linalg.pinv(P / np.outer(d, d), rcond=1e-12) / np.outer(d, d)
     std_u = np.sqrt(np.maximum(np.diag(cov_u), 0.0))
+    prior_ratio = {nm: float(std_u[j] * sc / sd) for nm, j, sc, sd in
+                   zip(prob.prior_names, prob.prior_idx, prob.prior_scale, prob.prior_std, strict=True)}
+    lo, hi = prob.u_bounds()
+    tol = 1e-4  # scaled units: 1e-4 of the parameter's typical size
+    at_bound = [prob.g_label[j][1] for j in range(prob.n_global)
+                if u[j] - lo[j] < tol or hi[j] - u[j] < tol]
     params, s12 = prob.unpack(u)
     coeffs = {name: float(params[0, PARAM_INDEX[name]]) for name in COEFFICIENT_NAMES}
     cstd = {name: 0.0 for name in COEFFICIENT_NAMES}
@@ -425,7 +587,7 @@ def _result(prob: Problem, u: np.ndarray, nfev: int, njev: int, success: bool, m
             cstd[pname] = sd
         else:
             e = effects.setdefault(kind, {"params": {}, "std": {}})
-            e["params"][pname] = val + (prob.base[PARAM_INDEX[col]] if kind == "wind" else 0.0)
+            e["params"][pname] = val + (prob.base[PARAM_INDEX[col]] if kind in ("wind", "shear") else 0.0)
             e["std"][pname] = sd
     ic_std = np.zeros((prob.n_flights, 12))
     if prob.n_ic:
@@ -443,8 +605,9 @@ def _result(prob: Problem, u: np.ndarray, nfev: int, njev: int, success: bool, m
     return FitResult(
         coefficients=coeffs, coefficient_std=cstd, fitted=prob.fit, effects=effects, initial_thesis=s12,
         initial_std=ic_std, t0=prob.t0, residuals=residuals, states=st_list, params=params,
-        rms_m=math.sqrt(ssr / (n / 3)), ssr=ssr, n_residuals=n, n_parameters=k, nfev=nfev, njev=njev,
-        success=success, message=message, wall_s=wall, sigma_m=math.sqrt(s2), jac=J, u=u,
+        rms_m=math.sqrt(ssr / max(sum(prob.m_used), 1)), ssr=ssr, n_residuals=n, n_parameters=k, nfev=nfev,
+        njev=njev, success=success, message=message, wall_s=wall, sigma_m=math.sqrt(s2), jac=J, u=u, cost=cost,
+        n_samples=sum(prob.m_used), prior_ratio=prior_ratio, at_bound=at_bound,
     )
 
 
@@ -453,7 +616,7 @@ def _result(prob: Problem, u: np.ndarray, nfev: int, njev: int, success: bool, m
 
 
 def guess_initial(data: FlightSet, model="hummel-long", *, disc: Disc | None = None, air: Air | None = None,
-                  spin: float = 50.0, window_s: float = 0.25) -> np.ndarray:
+                  spin: float = 50.0, window_s: float = 0.25, height: float = 1.0) -> np.ndarray:
     """Starting initial conditions (N, 12 thesis state) from each flight's first samples.
 
     Position, velocity and acceleration come from a quadratic fit over the first ``window_s`` of
@@ -461,7 +624,9 @@ def guess_initial(data: FlightSet, model="hummel-long", *, disc: Disc | None = N
     the lift, whose direction is the disc's lift axis e_L and whose size gives alpha through
     CL = CLo + CLa alpha (eq. 3.3); the disc's up-normal is then ``cos(alpha) e_L - sin(alpha) v/|v|``.
     Marker tracks give the normal directly. The wobble rates start at zero and the spin at ``spin``
-    (rad/s, clockwise from above positive; centre-of-mass tracks do not show it directly).
+    (rad/s, clockwise from above positive; centre-of-mass tracks do not show it directly). An axis
+    not observed in the window (z of a top view) starts at ``height`` (z) or 0 (x, y), with no
+    velocity or acceleration along it.
     """
     m = _linear(model)
     disc = disc or Disc()
@@ -475,13 +640,17 @@ def guess_initial(data: FlightSet, model="hummel-long", *, disc: Disc | None = N
         sel = t <= t[0] + window_s
         if sel.sum() < 6:
             sel = np.arange(len(t)) < min(len(t), 8)
-        tt = t[sel] - t[0]
-        deg = 2 if sel.sum() >= 6 else 1
-        A = np.vander(tt, deg + 1)
-        c, *_ = np.linalg.lstsq(A, p[sel], rcond=None)
-        pos0 = c[-1]
-        vel0 = c[-2]
-        acc0 = 2.0 * c[0] if deg == 2 else np.zeros(3)
+        pos0 = np.array([0.0, 0.0, height])  # an axis not seen at the start: height, no motion, level flight
+        vel0, acc0 = np.zeros(3), np.zeros(3)
+        for a in range(3):
+            seen = sel & np.isfinite(p[:, a])
+            if seen.sum() < 3:
+                continue
+            tt = t[seen] - t[0]
+            deg = 2 if seen.sum() >= 6 else 1
+            c, *_ = np.linalg.lstsq(np.vander(tt, deg + 1), p[seen, a], rcond=None)
+            pos0[a], vel0[a] = c[-1], c[-2]
+            acc0[a] = 2.0 * c[0] if deg == 2 else 0.0
         vrel = vel0 - np.asarray(air.wind)
         speed = float(np.linalg.norm(vrel))
         ev = vrel / max(speed, 1e-9)

@@ -9,9 +9,10 @@ from pathlib import Path
 import numpy as np
 
 from .data import FlightSet
-from .diagnose import AXES, Identification, aero_axes
+from .diagnose import Identification, residual_axes
 from .effects import LIBRARY, residual_effect
 from .fit import COEFFICIENT_NAMES, IC_NAMES, FitResult, Problem
+from .holdout import held_values
 
 
 def _effects_of(res: FitResult) -> tuple:
@@ -24,8 +25,7 @@ def _effects_of(res: FitResult) -> tuple:
 def predict_all(res: FitResult, data: FlightSet, model) -> list[np.ndarray]:
     """Model positions at every observed sample (outliers included), per flight (M_i, 3), NaN elsewhere."""
     clean = FlightSet(flights=data.flights, source=data.source, layout=data.layout)
-    prob = Problem(clean, model, fit=(), effects=_effects_of(res), initial_thesis=res.initial_thesis,
-                   effect_start={k: v["params"] for k, v in res.effects.items()}, coef_start=res.coefficients,
+    prob = Problem(clean, model, fit=(), initial_thesis=res.initial_thesis, coef_start=held_values(res),
                    fit_ic=False)
     pos = prob.positions(np.zeros(prob.n_u))
     out = []
@@ -39,7 +39,7 @@ def predict_all(res: FitResult, data: FlightSet, model) -> list[np.ndarray]:
 def _rms_all(res: FitResult, data: FlightSet, model) -> float:
     pred = predict_all(res, data, model)
     err = np.concatenate([(p - f.position)[f.observed] for p, f in zip(pred, data.flights, strict=True)])
-    return float(np.sqrt(np.mean(np.sum(err ** 2, axis=1))))
+    return float(np.sqrt(np.mean(np.nansum(err ** 2, axis=1))))
 
 
 def _clean(x):
@@ -81,8 +81,13 @@ def build_report(idn: Identification, model) -> dict:
         rounds.append({"round": r["round"], "ebic_current": r["ebic_current"],
                        "candidates": r["candidates"], "signatures": r["signatures"]})
     rep = {
+        # sqrt(mean over used samples of |model - measured|^2 over the coordinates observed there): 3-D for
+        # full tracks, horizontal for a top view (plus the landing row's z)
         "rms_before_m": b.rms_m,
         "rms_after_m": a.rms_m,
+        "rms_definition": "per used sample, over its observed coordinates",
+        "observed_axes": [ax for k, ax in enumerate("xyz")
+                          if any(np.any(f.observed_axes[:, k]) for f in data.flights)],
         "rms_before_all_samples_m": _rms_all(b, data, model),
         "rms_after_all_samples_m": _rms_all(a, data, model),
         "effects_added": list(idn.effects_added),
@@ -94,7 +99,11 @@ def build_report(idn: Identification, model) -> dict:
         "model": idn.model,
         "n_flights": data.n_flights,
         "n_samples": data.n_samples,
-        "n_samples_used": int(a.n_residuals // 3),
+        "n_samples_used": int(a.n_samples),
+        "n_coordinates_used": int(a.n_residuals),
+        "coefficients_at_bound": list(a.at_bound),
+        # posterior std / prior std: near 1 the data do not determine the parameter (the prior does)
+        "posterior_over_prior_std": dict(a.prior_ratio),
         "n_outliers": int(sum(int(o.sum()) for o in data.outliers)),
         "noise_m": idn.sigma_m,
         "residual_sigma_m": a.sigma_m,
@@ -150,20 +159,21 @@ def plot_residuals(idn: Identification, path: str | Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axs = plt.subplots(3, 1, figsize=(10, 7.5), sharex=True)
+    names = residual_axes(idn.after, 0)[0]
+    fig, axs = plt.subplots(len(names), 1, figsize=(10, 2.5 * len(names)), sharex=True, squeeze=False)
+    axs = axs[:, 0]
     offset = 0.0
     for i, f in enumerate(idn.data.flights):
         for res, color, label in ((idn.before, "0.6", "declared model"), (idn.after, "C0", "with effects")):
-            ok = np.all(np.isfinite(res.residuals[i]), axis=1)
-            axes = aero_axes(res.states[i][ok], res.params[i])
-            proj = np.einsum("nij,nj->ni", axes, res.residuals[i][ok])
+            _, proj, _ = residual_axes(res, i)
+            ok = np.any(np.isfinite(res.residuals[i]), axis=1)
             t = f.t[ok] - f.t[ok][0] + offset
-            for k in range(3):
+            for k in range(min(len(names), proj.shape[1])):
                 axs[k].plot(t, 1e3 * proj[:, k], ".", ms=1.5, color=color, label=label if (i == 0 and k == 0) else None)
         offset += float(f.t[-1] - f.t[0]) + 0.2
-        for k in range(3):
+        for k in range(len(names)):
             axs[k].axvline(offset - 0.1, color="k", lw=0.5)
-    for k, ax in enumerate(AXES):
+    for k, ax in enumerate(names):
         axs[k].set_ylabel(f"{ax} residual (mm)")
         axs[k].axhline(0, color="k", lw=0.5)
     axs[0].legend(loc="upper right", markerscale=6)
