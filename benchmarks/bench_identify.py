@@ -8,6 +8,11 @@ Anchors measured in the same run:
   our one batched call.
 
 Usage: ``python benchmarks/bench_identify.py [--repeat 3] [--flights 3] [--rate 200]``
+
+``--real``: instead, the joint fit of the two measured shotshaper drives (tests/data, top view, 30 Hz,
+6 s, issue 12) from the data alone (continuation over the time horizon), the declared model and the
+model with the ``shear`` effect, against an anchor of one batched simulation of the two throws;
+target <= 5 minutes each.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ import argparse
 import math
 import os
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -23,13 +29,50 @@ from frisbee_gym.identify.fit import COEFFICIENT_NAMES, Problem, fit_flights
 from frisbee_gym.identify.synth import THESIS_LIKE, make_flights, truth_coefficients
 from frisbee_gym.physics import public_to_thesis, simulate_batch, thesis_to_public
 
+REAL = Path(__file__).resolve().parents[1] / "tests" / "data" / "shotshaper_throws.csv"
+DRIVER = "mass=0.175,diameter=0.211,Ia=1.306e-3,Id=6.57e-4"  # dd2 (shotshaper/discs/dd2.yaml)
+RELEASE = "height=1.5:0.3,spin=130:30"
+
+
+def real() -> None:
+    """The two real throws, fitted jointly (see the module docstring)."""
+    from frisbee_gym.identify.data import flag_outliers, noise_sigma, read_flights
+    from frisbee_gym.identify.effects import SHEAR
+    from frisbee_gym.identify.fit import guess_initial
+    from frisbee_gym.identify.priors import parse_disc, parse_priors
+
+    disc, pri = parse_disc(DRIVER), parse_priors(None, RELEASE)
+    data = flag_outliers(read_flights(REAL))
+    sigma = noise_sigma(data, data.outliers)
+    print(f"shotshaper throw1 + throw6: {data.n_samples} samples (x, y; z at the landing), noise {1e3 * sigma:.1f} "
+          f"mm per axis; cpu count {os.cpu_count()}, load average {os.getloadavg()[0]:.1f}")
+    fit_flights(data, "hummel-long", disc=disc, priors=pri, spin_guess=130, max_nfev=2, noise_m=sigma)  # warm up
+    prob = Problem(data, "hummel-long", fit=COEFFICIENT_NAMES, disc=disc,
+                   initial_thesis=guess_initial(data, disc=disc, spin=130.0, height=1.5))
+    t0 = time.perf_counter()
+    for _ in range(3):
+        prob.positions(np.full(prob.n_u, 1e-9 * (_ + 1)))
+    t_sim = (time.perf_counter() - t0) / 3
+    print(f"anchor: one batched simulation of the 2 throws  {1e3 * t_sim:8.1f} ms")
+    for label, effects in (("declared model", ()), ("with shear", (SHEAR,))):
+        t0 = time.perf_counter()
+        res = fit_flights(data, "hummel-long", effects=effects, disc=disc, priors=pri, spin_guess=130, noise_m=sigma)
+        wall = time.perf_counter() - t0
+        print(f"joint fit, {label:<15} {wall:7.1f} s = {wall / t_sim:7.0f} x anchor ({res.nfev} evaluations); "
+              f"horizontal rms {1e3 * res.rms_m:.1f} mm; {res.message}; target <= 300 s: "
+              f"{'met' if wall <= 300 else 'NOT met'}")
+
 
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--flights", type=int, default=3)
     ap.add_argument("--rate", type=float, default=200.0)
+    ap.add_argument("--real", action="store_true", help="the two measured shotshaper drives instead")
     args = ap.parse_args()
+    if args.real:
+        real()
+        return
     data, truth = make_flights(THESIS_LIKE[: args.flights], noise_m=0.002, seed=1, rate_hz=args.rate)
     n = sum(len(f.t) for f in data.flights)
     print(f"{args.flights} flights, {n} samples at {args.rate:g} Hz, 2 mm noise; cpu count {os.cpu_count()}, "

@@ -122,3 +122,55 @@ def test_outliers_flagged_exactly():
     p[idx] += np.array([[0.3, 0, 0], [0, -0.2, 0], [0, 0, 0.05], [0.1, 0.1, 0.1]])
     fs = flag_outliers(FlightSet(flights=(Flight("a", t, p),)))
     assert sorted(np.nonzero(fs.outliers[0])[0].tolist()) == idx
+
+
+def test_partial_rows_are_observed_coordinates(tmp_path):
+    """A top view: x, y only, and a landing row x, y, 0. Each axis is observed on its own; the noise
+    comes from the axes that are seen, a lone landing z adds nothing to it."""
+    t, p = _smooth_track(n=200, sigma=0.003, seed=2)
+    rows = ["flight,t,x,y,z"] + [f"a,{ti:.4f},{x:.6f},{y:.6f}," for ti, (x, y, _) in zip(t, p, strict=True)]
+    rows[-1] = rows[-1] + "0"
+    fs = read_flights(_write(tmp_path, "\n".join(rows) + "\n"))
+    f = fs.flights[0]
+    assert fs.n_samples == 200 and fs.n_coordinates == 2 * 200 + 1
+    assert f.observed_axes[:, 2].sum() == 1 and f.position[-1, 2] == 0.0
+    assert abs(noise_sigma(fs) / 0.003 - 1) < 0.12
+
+
+def test_real_throws_read_with_their_landing_rows():
+    """tests/data/shotshaper_throws.csv (SOURCE.md): two top-view drives, z only at the landing."""
+    from pathlib import Path
+
+    fs = flag_outliers(read_flights(Path(__file__).parent / "data" / "shotshaper_throws.csv"))
+    assert fs.names == ["throw1", "throw6"]
+    for f, x_land in zip(fs.flights, (89.77, 87.37), strict=True):
+        assert np.all(np.isfinite(f.position[:, :2]))
+        assert np.isfinite(f.position[:, 2]).sum() == 1 and f.position[-1, 2] == 0.0
+        assert f.position[-1, 0] == x_land
+    # throw6's repeated frames at the release (0.300, 0.400, 0.500 s lie one frame ahead) are flagged
+    assert np.allclose(fs.flights[1].t[fs.outliers[1]], [0.3, 0.4, 0.5])
+    assert not fs.outliers[0].any()
+    assert 0.01 < noise_sigma(fs, fs.outliers) < 0.03  # positions rounded to 1 cm, video tracking
+
+
+def test_disc_and_prior_options():
+    from frisbee_gym.identify.priors import parse_disc, parse_priors
+
+    d = parse_disc("mass=0.175,diameter=0.211,Ia=1.306e-3,Id=6.57e-4")
+    assert abs(d.diameter - 0.211) < 1e-12 and d.Ia == 1.306e-3
+    pr = parse_priors("hummel-long:0.5", "height=1.5:0.3,spin=130:30")
+    assert pr.coefficients["CLa"] == (1.9124, 0.5 * 1.9124) and pr.release["spin"] == (130.0, 30.0)
+    for bad in ("mass=-1", "diameter=0.2,area=0.03", "colour=red", "mass"):
+        with pytest.raises(ValueError):
+            parse_disc(bad)
+    for bad in (("nosuch", None), ("hummel-long:x", None), (None, "height=1.5"), (None, "speed=1:1"),
+                (None, "height=1.5:0")):
+        with pytest.raises(ValueError):
+            parse_priors(*bad)
+
+
+def test_cli_bad_disc_or_prior_exits_2(tmp_path):
+    p = _write(tmp_path, GOOD)
+    assert main([str(p), "--disc", "mass=0", "--quiet"]) == 2
+    assert main([str(p), "--prior-release", "height=x:1", "--quiet"]) == 2
+    assert main([str(p), "--holdout-window", "-1", "--quiet"]) == 2

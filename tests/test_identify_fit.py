@@ -85,3 +85,45 @@ def test_a_fit_that_runs_out_of_evaluations_says_so():
     assert not capped.success and "max_nfev" in capped.message
     full = fit_flights(data, "hummel-long", effects=(WIND,), initial_thesis=s0)
     assert full.success and full.message.startswith("converged")
+
+
+def test_map_posterior_combines_data_and_prior():
+    """A Gaussian prior is one more residual row: for one coefficient the posterior variance is
+    1 / (1 / var_data + 1 / var_prior) (two independent Gaussian measurements), and the ratio
+    posterior std / prior std says which coefficients the data determine (CLa on two 1.5 s flights)
+    and which they do not (CNr, the spin damping, invisible in 1.5 s of COM positions)."""
+    from frisbee_gym.identify.data import flag_outliers
+    from frisbee_gym.identify.fit import COEFFICIENT_NAMES, _result
+    from frisbee_gym.identify.priors import Priors, coefficient_prior
+
+    data, truth = make_flights(THESIS_LIKE[:2], noise_m=0.002, seed=3, rate_hz=100, t_max=1.5)
+    data = flag_outliers(data)
+    s0 = public_to_thesis(truth.initial)
+
+    def at_truth(fit, priors, fit_ic=True):
+        prob = Problem(data, "hummel-long", fit=fit, initial_thesis=s0, priors=priors, sigma=0.002, fit_ic=fit_ic)
+        return _result(prob, np.zeros(prob.n_u), 0, 0, True, "at truth", 0.0)
+
+    plain = at_truth(("CDo",), None, fit_ic=False).coefficient_std["CDo"]
+    sd = 3.0 * plain
+    post = at_truth(("CDo",), Priors(coefficients={"CDo": (0.2, sd)}), fit_ic=False)
+    expect = 1.0 / math.sqrt(1.0 / plain ** 2 + 1.0 / sd ** 2)
+    assert abs(post.coefficient_std["CDo"] / expect - 1) < 1e-6
+    assert abs(post.prior_ratio["CDo"] - expect / sd) < 1e-6
+    assert post.cost > post.ssr  # the prior's row counts in the MAP objective, not in the data's rms
+
+    full = at_truth(COEFFICIENT_NAMES, Priors(coefficients=coefficient_prior("hummel-long", 1.0)))
+    assert full.prior_ratio["CLa"] < 0.2
+    assert full.prior_ratio["CNr"] > 0.9
+
+
+def test_bounds_keep_an_undetermined_coefficient_physical():
+    """The spin damping CNr is invisible in 1.5 s of COM positions. Started at an unphysical spin-up
+    value (> 0, outside COEFF_BOUNDS), the fit starts just inside the bound and ends inside it."""
+    from frisbee_gym.identify.fit import COEFF_BOUNDS
+
+    data, truth = make_flights(THESIS_LIKE[:2], noise_m=0.002, seed=7, rate_hz=50, t_max=1.5)
+    res = fit_flights(data, "hummel-long", initial_thesis=public_to_thesis(truth.initial), coef_start={"CNr": 1e-3})
+    lo, hi = COEFF_BOUNDS["CNr"]
+    assert lo <= res.coefficients["CNr"] <= hi
+    assert abs(res.rms_m / (math.sqrt(3) * 0.002) - 1) < 0.15

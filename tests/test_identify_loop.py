@@ -34,6 +34,7 @@ def test_control_set_adds_nothing():
     idn = identify(data, "hummel-long")
     assert idn.effects_added == []
     assert idn.after.rms_m < 1.15 * RMS_NOISE
+    assert idn.before.rms_m == idn.after.rms_m  # nothing added: the best declared fit is before and after
     assert idn.diagnostics_after.white
     # the planted outliers (3 per flight, 0.3 m) are all caught
     assert sum(int(o.sum()) for o in idn.data.outliers) >= 6
@@ -140,3 +141,38 @@ def test_alpha_range_shrinks_the_coefficient_error():
     wide = stds([THESIS_LIKE[0], THESIS_LIKE[4]])
     assert wide["CLa"] < 0.7 * narrow["CLa"]
     assert wide["CDa"] < 0.7 * narrow["CDa"]
+
+
+def _top(seed, **kw):
+    """A top-view copy (x, y; z only at the last sample) of a two-flight set at 50 Hz: the truth is
+    known, only what is seen changes. Expected rms at the noise: sqrt(2) x 2 mm (horizontal)."""
+    from frisbee_gym.identify.synth import top_view
+
+    data, truth = make_flights(THESIS_LIKE[:2], noise_m=NOISE, seed=seed, n_outliers=2, rate_hz=50, t_max=2.0,
+                               **kw)
+    return top_view(data), truth
+
+
+def test_top_view_control_adds_nothing():
+    """Partial data must not create false effects: on a top view of a control set nothing is added,
+    the rms is the horizontal noise, and before = after (the best declared fit is both)."""
+    data, _ = _top(11)
+    idn = identify(data, "hummel-long")
+    assert idn.effects_added == []
+    assert idn.after.rms_m < 1.15 * math.sqrt(2) * NOISE
+    assert idn.before.rms_m == idn.after.rms_m
+    assert sum(int(o.sum()) for o in idn.data.outliers) >= 4
+
+
+@pytest.mark.slow
+def test_top_view_wind_found():
+    """The top view of a wind set: the wind (not the log-law shear, not a generic force) is found and
+    its horizontal components recovered within 3 std + 5 cm/s."""
+    wind = (2.0, -1.5, 0.0)
+    data, _ = _top(12, wind=wind)
+    idn = identify(data, "hummel-long")
+    assert idn.effects_added == ["wind"]
+    assert idn.after.rms_m < 1.15 * math.sqrt(2) * NOISE < idn.before.rms_m
+    p, s = idn.after.effects["wind"]["params"], idn.after.effects["wind"]["std"]
+    for k, w in zip(("wx", "wy"), wind[:2], strict=True):
+        assert abs(p[k] - w) < 3 * s[k] + 0.05, (k, p[k], s[k])

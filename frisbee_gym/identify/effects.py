@@ -80,6 +80,9 @@ class Effect:
     #: parameter-matrix columns the effect sets to a fixed value (``(column, value)``), e.g. the
     #: roughness length of ``shear``
     fixed: tuple[tuple[str, float], ...] = ()
+    #: |parameter| <= bound in a fit (None: free); the winds: 15 m/s, a strong breeze, so that a
+    #: direction the data do not see (a vertical wind against an unseen vz) cannot run away
+    bound: float | None = None
 
     def __post_init__(self) -> None:
         if not (len(self.params) == len(self.columns) == len(self.typical) == len(self.units)):
@@ -109,6 +112,7 @@ WIND = Effect(
     typical=(1.0, 1.0, 1.0),
     units=("m/s", "m/s", "m/s"),
     equation="steady wind: v_rel = v - (wx, wy, wz), public frame, the velocity the air moves with",
+    bound=15.0,
 )
 #: Roughness length (m) and reference height (m) of the ``shear`` effect's log-law profile.
 SHEAR_Z0 = 0.1
@@ -122,6 +126,7 @@ SHEAR = Effect(
     equation=f"log-law wind: v_rel = v - (wx, wy, 0) ln(1 + z/z0) / ln(1 + zref/z0), (wx, wy) the wind at "
     f"zref = {SHEAR_ZREF:g} m, roughness z0 = {SHEAR_Z0:g} m held",
     fixed=(("wind_z0", SHEAR_Z0), ("wind_zref", SHEAR_ZREF)),
+    bound=15.0,
 )
 MAGNUS = Effect(
     name="magnus",

@@ -50,10 +50,15 @@ IC_NAMES: tuple[str, ...] = ("x", "y", "z", "vx", "vy", "vz", "phi", "theta", "p
 IC_TYPICAL = np.array([0.1, 0.1, 0.1, 0.5, 0.5, 0.5, 0.05, 0.05, 1.0, 1.0, 5.0, 1.0])
 IC_FREE = np.array([True] * 11 + [False])  # gamma is unobservable from COM tracks
 #: Bounds on the initial conditions (thesis 12-state index -> (lo, hi)): the release between the
-#: ground and 20 m (z is down in the thesis state), the disc tilted less than 86 deg, and the spin
-#: below 400 rad/s either way (disc-golf drives: 120-150 rad/s). Data-free directions (the height of a
-#: top view) cannot run away.
-IC_BOUNDS: dict[int, tuple[float, float]] = {2: (-20.0, 0.0), 6: (-1.5, 1.5), 7: (-1.5, 1.5), 10: (-400.0, 400.0)}
+#: ground and 20 m (z is down in the thesis state), each velocity component below 60 m/s (a top
+#: view does not see vz: without a bound it trades against a vertical wind), the disc tilted less
+#: than 86 deg, wobble rates
+#: below 30 rad/s (a few degrees of nutation at twice a 130 rad/s spin: about 13 rad/s), and the spin
+#: below 400 rad/s either way (disc-golf drives: 120-150 rad/s). Data-free directions (the height and
+#: wobble of a top view) cannot run away.
+IC_BOUNDS: dict[int, tuple[float, float]] = {2: (-20.0, 0.0), 3: (-60.0, 60.0), 4: (-60.0, 60.0), 5: (-60.0, 60.0),
+                                            6: (-1.5, 1.5), 7: (-1.5, 1.5), 8: (-30.0, 30.0), 9: (-30.0, 30.0),
+                                            10: (-400.0, 400.0)}
 FIT_PRESETS = {
     "all": COEFFICIENT_NAMES,
     "damping": ("CMq", "CRp", "CNr"),
@@ -174,9 +179,12 @@ class Problem:
         # physical bounds (COEFF_BOUNDS); a start on or beyond one is moved just inside
         self.g_lo = np.full(self.n_global, -np.inf)
         self.g_hi = np.full(self.n_global, np.inf)
+        bound = {e.name: e.bound for e in self.effects}
         for k, (kind, pname, _) in enumerate(g_label):
             if kind == "coef" and pname in COEFF_BOUNDS:
                 self.g_lo[k], self.g_hi[k] = COEFF_BOUNDS[pname]
+            elif kind != "coef" and bound.get(kind) is not None:
+                self.g_lo[k], self.g_hi[k] = -bound[kind], bound[kind]
         margin = 1e-6 * self.g_typ
         self.g_start = np.clip(np.array(g_start, dtype=float), self.g_lo + margin, self.g_hi - margin)
         # per-flight data
@@ -258,15 +266,15 @@ class Problem:
         if self.n_ic:
             free = list(self.ic_free)
             for key, (m, sd) in priors.release.items():
-                j, sign = RELEASE_KEYS[key]
-                if j not in free:
-                    continue
-                for i in range(self.n_flights):
-                    idx.append(self.n_global + i * self.n_ic + free.index(j))
-                    typ.append(sign * IC_TYPICAL[j])
-                    mean.append(m - sign * self.s0[i, j])
-                    std.append(sd)
-                    names.append(f"{self.data.flights[i].name}:{key}")
+                for n_j, (j, sign) in enumerate(RELEASE_KEYS[key]):
+                    if j not in free:
+                        continue
+                    for i in range(self.n_flights):
+                        idx.append(self.n_global + i * self.n_ic + free.index(j))
+                        typ.append(sign * IC_TYPICAL[j])
+                        mean.append(m - sign * self.s0[i, j])
+                        std.append(sd)
+                        names.append(f"{self.data.flights[i].name}:{key}" + (f"{n_j + 1}" if n_j else ""))
         n = len(idx)
         self.prior_names = names
         self.prior_std = np.array(std, dtype=float)
@@ -454,6 +462,17 @@ def fit_flights(data: FlightSet, model="hummel-long", *, fit: tuple[str, ...] | 
                        sigma=sigma, horizon=horizon)
         u, a, b, success, message = _solve(prob, sigma, max_nfev, chi2_tol, bar)
         nfev, njev = nfev + a, njev + b
+        s_fit = math.sqrt(float(np.sum(prob.data_residual(u) ** 2)) / max(prob.n_res - prob.n_u, 1))
+        if len(prob.prior_c) and s_fit > 1.5 * sigma:
+            # model error: the residual is s_fit, not the noise. Weighted by the noise, the prior would
+            # count (s_fit / sigma)^2 times less than the posterior covariance (from s_fit) says it does;
+            # refit once with the priors' rows scaled by s_fit, so the MAP estimate and its std agree
+            prob = Problem(data, model, fit=fit, effects=effects, disc=disc, air=air,
+                           initial_thesis=prob.unpack(u)[1], effect_start=_effect_values(prob, u), rtol=rtol,
+                           fit_ic=fit_ic, coef_start={**(coef_start or {}), **_coef_values(prob, u)},
+                           priors=priors, sigma=s_fit, horizon=horizon)
+            u, a, b, success, message = _solve(prob, sigma, max_nfev, chi2_tol, bar)
+            nfev, njev = nfev + a, njev + b
     finally:
         if bar is not None:
             bar.close()
@@ -473,6 +492,12 @@ def horizons(data: FlightSet, horizon: float | None = None) -> tuple[float | Non
         out.append(h)
         h *= 2.0
     return (*out, horizon)
+
+
+def _coef_values(prob: Problem, u: np.ndarray) -> dict[str, float]:
+    """Fitted coefficient values at u, as ``coef_start`` takes them."""
+    g = prob.g_start + prob.g_typ * u[: prob.n_global]
+    return {pname: float(g[k]) for k, (kind, pname, _) in enumerate(prob.g_label) if kind == "coef"}
 
 
 def _effect_values(prob: Problem, u: np.ndarray) -> dict[str, dict[str, float]]:

@@ -143,8 +143,14 @@ def format_table(rep: dict) -> str:
             for p, v in e["params"].items():
                 lines.append(f"{name:<12}{p:>14}{v:>14.5g}{e['std'][p]:>12.2g}  {e['units'][p]}")
     lines.append(f"effects added: {', '.join(rep['effects_added']) or 'none'}")
+    if rep["coefficients_at_bound"]:
+        lines.append(f"at a physical bound: {', '.join(rep['coefficients_at_bound'])}")
+    if rep["posterior_over_prior_std"]:
+        loose = [k for k, v in rep["posterior_over_prior_std"].items() if v is not None and v > 0.9]
+        lines.append(f"posterior std / prior std > 0.9 (the data do not determine these): {', '.join(loose) or 'none'}")
     lines.append(f"rms before {1e3 * rep['rms_before_m']:.2f} mm -> after {1e3 * rep['rms_after_m']:.2f} mm "
-                 f"(3-D, used samples; all samples incl. outliers: {1e3 * rep['rms_before_all_samples_m']:.1f} -> "
+                 f"(per used sample over its observed coordinates, {'/'.join(rep['observed_axes'])}; "
+                 f"all samples incl. outliers: {1e3 * rep['rms_before_all_samples_m']:.1f} -> "
                  f"{1e3 * rep['rms_after_all_samples_m']:.1f} mm)")
     wb, wa = rep["diagnostics_before"], rep["diagnostics_after"]
     lines.append(f"residual white (Ljung-Box, Bonferroni): before {wb['white']} (min p {wb['min_p']:.2g}), "

@@ -117,3 +117,19 @@ def make_flights(
 def truth_coefficients(truth: Truth) -> dict[str, float]:
     names = ("CLo", "CLa", "CDo", "CDa", "CMo", "CMa", "CRr", "CMq", "CRp", "CNr")
     return {n: float(truth.params[PARAM_INDEX[n]]) for n in names}
+
+
+def top_view(data: FlightSet) -> FlightSet:
+    """A top-view copy of ``data``: x and y kept, z removed except at each flight's last sample (the
+    nearest a synthetic track comes to its landing row). The truth is the same; only what is seen
+    changes."""
+    flights = []
+    for f in data.flights:
+        p = f.position.copy()
+        last = np.nonzero(np.all(np.isfinite(p), axis=1))[0][-1]
+        z_last = p[last, 2]
+        p[:, 2] = np.nan
+        p[last, 2] = z_last
+        flights.append(Flight(name=f.name, t=f.t, position=p))
+    return FlightSet(flights=tuple(flights), source=data.source + " (top view)", layout="com")
+

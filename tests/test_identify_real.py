@@ -1,0 +1,69 @@
+"""The loop on real measured flights: two disc-golf drives of kegiljarhus/shotshaper (GPL-3.0,
+tests/data/SOURCE.md), a top view at 30 Hz with z only at the landing row, a distance driver (dd2:
+0.175 kg, 0.211 m, Ia 1.306e-3, Id 6.57e-4 kg m^2), about 90 m in 6 s.
+
+No truth is known here. What is checked is what can be: the joint fit stays physical (inside the
+bounds, releases inside theirs) and reaches a stated multiple of the data's own noise; and a throw
+held out is predicted from the other throw's fit and its own first 1.5 s, to a stated landing
+error. The release priors are the authors' height (1.5 m, +-0.3 m) and a spin near theirs
+(130 +- 30 rad/s). Each fit here takes 1-3 minutes, so the held-out check runs one direction
+(throw6 predicted from throw1); docs/identify.md gives both.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from frisbee_gym.identify.data import FlightSet, flag_outliers, noise_sigma, read_flights
+from frisbee_gym.identify.fit import COEFF_BOUNDS, fit_flights
+from frisbee_gym.identify.holdout import predict_flight
+from frisbee_gym.identify.priors import parse_disc, parse_priors
+
+REAL = Path(__file__).parent / "data" / "shotshaper_throws.csv"
+DISC = parse_disc("mass=0.175,diameter=0.211,Ia=1.306e-3,Id=6.57e-4")
+PRIORS = parse_priors(None, "height=1.5:0.3,spin=130:30")
+
+
+@pytest.fixture(scope="module")
+def throws():
+    data = flag_outliers(read_flights(REAL))
+    return data, noise_sigma(data, data.outliers)
+
+
+def _physical(res) -> None:
+    for k, (lo, hi) in COEFF_BOUNDS.items():
+        assert lo <= res.coefficients[k] <= hi, (k, res.coefficients[k])
+    height = -res.initial_thesis[:, 2]
+    assert np.all((height >= 0) & (height <= 20))
+    assert np.all(np.abs(res.initial_thesis[:, 8:10]) <= 30)
+
+
+@pytest.mark.slow
+def test_joint_fit_is_physical_and_near_the_noise(throws):
+    """Both drives jointly, declared model, from the data alone (continuation over the time
+    horizon). The horizontal rms is within RMS_FACTOR of the noise sqrt(2) x sigma (sigma about 2 cm
+    from the data): the 10-coefficient linear model does not reach the noise of a 6 s, 90 m drive
+    (docs/identify.md, real data), but it must not be far off."""
+    data, sigma = throws
+    res = fit_flights(data, "hummel-long", disc=DISC, priors=PRIORS, spin_guess=130, noise_m=sigma)
+    _physical(res)
+    assert res.rms_m < RMS_FACTOR * math.sqrt(2) * sigma
+    assert res.coefficients["CDo"] < 0.1  # a driver: far less drag than the Ultrastar's 0.18
+
+
+@pytest.mark.slow
+def test_a_held_out_throw_is_predicted_from_the_other(throws, fit_on="throw1", held="throw6"):
+    """Fit one throw (coefficients and its release), hold the model, fit only the other throw's
+    release on its first 1.5 s, predict its remaining 4.5 s and its landing."""
+    data, sigma = throws
+    pick = {f.name: (f, o) for f, o in zip(data.flights, data.outliers, strict=True)}
+    one = FlightSet(flights=(pick[fit_on][0],), outliers=(pick[fit_on][1],))
+    res = fit_flights(one, "hummel-long", disc=DISC, priors=PRIORS, spin_guess=130, noise_m=sigma)
+    _physical(res)
+    pred = predict_flight(res, FlightSet(flights=(pick[held][0],)), "hummel-long", window_s=1.5, sigma=sigma,
+                          disc=DISC, priors=PRIORS, spin_guess=130)[0]
+    assert pred["landing_error_m"] < LANDING_ERROR_M[held], pred
