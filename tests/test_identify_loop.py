@@ -176,3 +176,24 @@ def test_top_view_wind_found():
     p, s = idn.after.effects["wind"]["params"], idn.after.effects["wind"]["std"]
     for k, w in zip(("wx", "wy"), wind[:2], strict=True):
         assert abs(p[k] - w) < 3 * s[k] + 0.05, (k, p[k], s[k])
+
+
+def test_cli_holdout_reports_each_held_flight(tmp_path):
+    """--holdout: the model fitted on one file predicts each flight of another from its first
+    --holdout-window s; the report has the issue's keys per held flight. A synthetic flight from the
+    same truth, held model = truth (nothing fitted): the prediction is at the noise and lands
+    near the last sample (taken up to 20 ms, 0.25 m, before the touchdown)."""
+    fit_set, _ = make_flights(THESIS_LIKE[:1], noise_m=NOISE, seed=2, rate_hz=50, t_max=1.5)
+    held, _ = make_flights(THESIS_LIKE[1:2], noise_m=NOISE, seed=5, rate_hz=50, t_max=5.0)
+    paths = []
+    for name, d in (("fit", fit_set), ("held", held)):
+        p = tmp_path / f"{name}.csv"
+        write_flights(p, d.names, [f.t for f in d.flights], [f.position for f in d.flights])
+        paths.append(p)
+    rep_path = tmp_path / "r.json"
+    assert main([str(paths[0]), "--quiet", "--fit", "none", "--effects", "none", "--holdout", str(paths[1]),
+                 "--holdout-window", "0.8", "--report", str(rep_path)]) == 0
+    h = json.loads(rep_path.read_text())["holdout"]["s1"]
+    for key in ("rms_before_m", "rms_after_m", "landing_error_before_m", "landing_error_after_m"):
+        assert key in h
+    assert h["rms_after_m"] < 0.05 and h["landing_error_after_m"] < 0.5  # last sample: < 20 ms before touchdown

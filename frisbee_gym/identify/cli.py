@@ -25,6 +25,7 @@ from .effects import EFFECT_NAMES, parse_effects
 from .fit import parse_fit
 from .holdout import holdout_report
 from .priors import parse_disc, parse_priors
+from .report import _clean as clean_json
 from .report import build_report, format_table, plot_residuals, write_report
 
 
@@ -89,12 +90,12 @@ def main(argv: list[str] | None = None) -> int:
                    spin_guess=args.spin_guess, disc=disc, priors=priors or None)
     rep = build_report(idn, args.model)
     if held is not None:
-        rep["holdout"] = holdout_report(idn.before, idn.after, held, args.model, window_s=args.holdout_window,
-                                        sigma=idn.sigma_m, disc=disc, priors=priors or None,
-                                        spin_guess=args.spin_guess)
+        rep["holdout"] = clean_json(holdout_report(idn.before, idn.after, held, args.model,
+                                                   window_s=args.holdout_window, sigma=idn.sigma_m, disc=disc,
+                                                   priors=priors or None, spin_guess=args.spin_guess))
         for name, h in rep["holdout"].items():
-            print(f"held out {name}: rms over the predicted part {h['rms_before_m']:.3f} -> {h['rms_after_m']:.3f} m, "
-                  f"landing error {h['landing_error_before_m']:.2f} -> {h['landing_error_after_m']:.2f} m")
+            print(f"held out {name}: rms over the predicted part {h['rms_before_m']} -> {h['rms_after_m']} m, "
+                  f"landing error {h['landing_error_before_m']} -> {h['landing_error_after_m']} m")
     print(format_table(rep))
     if args.report:
         write_report(rep, args.report)
