@@ -10,8 +10,8 @@ Anchors measured in the same run:
 Usage: ``python benchmarks/bench_identify.py [--repeat 3] [--flights 3] [--rate 200]``
 
 ``--real``: instead, the joint fit of the two measured shotshaper drives (tests/data, top view, 30 Hz,
-6 s, issue 12) from the data alone (continuation over the time horizon), the declared model and the
-model with the ``shear`` effect, against an anchor of one batched simulation of the two throws;
+6 s, issue 12) from the data alone (continuation over the time horizon) with the declared model, then
+with the ``shear`` effect from that solution, against an anchor of one batched simulation of the two throws;
 target <= 5 minutes each.
 """
 
@@ -54,10 +54,15 @@ def real() -> None:
         prob.positions(np.full(prob.n_u, 1e-9 * (_ + 1)))
     t_sim = (time.perf_counter() - t0) / 3
     print(f"anchor: one batched simulation of the 2 throws  {1e3 * t_sim:8.1f} ms")
-    for label, effects in (("declared model", ()), ("with shear", (SHEAR,))):
+    base = None
+    for label, effects in (("declared model", ()), ("+ shear (warm)", (SHEAR,))):
         t0 = time.perf_counter()
-        res = fit_flights(data, "hummel-long", effects=effects, disc=disc, priors=pri, spin_guess=130, noise_m=sigma)
+        # the declared model from the data alone; shear from its solution, as identify's warm refit does
+        warm = {} if base is None else {"initial_thesis": base.initial_thesis, "coef_start": base.coefficients}
+        res = fit_flights(data, "hummel-long", effects=effects, disc=disc, priors=pri, spin_guess=130, noise_m=sigma,
+                          **warm)
         wall = time.perf_counter() - t0
+        base = base or res
         print(f"joint fit, {label:<15} {wall:7.1f} s = {wall / t_sim:7.0f} x anchor ({res.nfev} evaluations); "
               f"horizontal rms {1e3 * res.rms_m:.1f} mm; {res.message}; target <= 300 s: "
               f"{'met' if wall <= 300 else 'NOT met'}")

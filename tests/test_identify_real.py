@@ -28,8 +28,8 @@ DISC = parse_disc("mass=0.175,diameter=0.211,Ia=1.306e-3,Id=6.57e-4")
 PRIORS = parse_priors(None, "height=1.5:0.3,spin=130:30")
 #: measured: 75.8 mm horizontal rms against a noise of sqrt(2) x 19.9 mm = 28.2 mm, a factor 2.7
 RMS_FACTOR = 4.0
-#: measured (see docs/identify.md, real data): the landing error of throw6 predicted from throw1
-LANDING_ERROR_M = {"throw6": 40.0}
+#: the landing error of throw6 predicted from throw1 (docs/identify.md, real data)
+LANDING_ERROR_M = {"throw6": 12.0}  # measured 7.45 m: lands at x = 79.9 m against 87.4 m
 
 
 @pytest.fixture(scope="module")
