@@ -538,7 +538,8 @@ def _solve(prob: Problem, sigma: float, max_nfev: int, chi2_tol: float, bar, rob
     u, nfev = sol.x, sol.nfev
     success = sol.status > 0
     message = str(sol.message)
-    if np.any(u < lo) or np.any(u > hi):
+    bounded = bool(np.any(u < lo) or np.any(u > hi))
+    if bounded:
         # Levenberg-Marquardt (unbounded, the fast path) left the physical bounds: continue with the
         # bounded trust-region reflective method from its solution moved just inside them
         inside = np.clip(u, lo + 1e-3 * (hi - lo).clip(max=1.0), hi - 1e-3 * (hi - lo).clip(max=1.0))
@@ -561,9 +562,12 @@ def _solve(prob: Problem, sigma: float, max_nfev: int, chi2_tol: float, bar, rob
 
     sol = least_squares(prob.residual, u, jac=jac, method="trf", loss="huber", f_scale=f_scale,
                         x_scale="jac", max_nfev=max(max_nfev - nfev, 5), xtol=1e-12, ftol=1e-12,
-                        gtol=1e-12, callback=callback, bounds=(lo, hi))
+                        gtol=1e-12, callback=callback, bounds=(lo, hi) if bounded else (-np.inf, np.inf))
     nfev += sol.nfev
-    if 2.0 * sol.cost / s2 <= hist[0] + 1e-9:
+    # (unbounded where LM stayed inside the bounds: a bounded TRF scales its steps differently even far
+    # from the bounds, and on the wind set crawled to a false "converged"; a polish that left them is dropped)
+    inside = bool(np.all(sol.x >= lo) and np.all(sol.x <= hi))
+    if 2.0 * sol.cost / s2 <= hist[0] + 1e-9 and inside:
         u = sol.x
     # A robust polish that stops on a small change cannot vouch for a main fit that ran out of evaluations:
     # LM can crawl along a curved valley (wind against the initial conditions), where one step changes
