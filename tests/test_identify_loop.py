@@ -46,11 +46,14 @@ def test_wind_found_and_recovered():
     data, _ = _data(12, wind=wind)
     idn = identify(data, "hummel-long")
     assert idn.effects_added[0] == "wind"
-    assert idn.before.rms_m > 1.5 * RMS_NOISE  # 10 free coefficients absorb only part of the wind
+    # 10 free coefficients absorb only part of the wind. "before" is the best declared fit the loop
+    # finds (issue 12): 5.19 mm here (1.50 x the noise; the first declared fit, 5.98 mm, and 6.9 mm
+    # before the bounds' active set)
+    assert idn.before.rms_m > 1.3 * RMS_NOISE
     assert idn.after.rms_m < 1.15 * RMS_NOISE
-    # the final fit is a converged minimum, so its std is meaningful: within 3 std (+1 cm/s) per axis. The
-    # main fit here runs out of evaluations at chi^2 1029.6 with wind (1.62 +- 0.11, -1.32 +- 0.05), 3.6
-    # and 3.8 std off; identify continues it to chi^2 964.7 and (2.06 +- 0.08, -1.53 +- 0.04, 0.04 +- 0.08)
+    # the final fit is a converged minimum, so its std is meaningful: within 3 std (+1 cm/s) per axis.
+    # Measured: (2.07 +- 0.09, -1.53 +- 0.05, 0.02 +- 0.10) m/s, with CMq and CNr held on their bounds (0)
+    # by the active set (issue 12; before the bounds: (2.06 +- 0.08, -1.53 +- 0.04, 0.04 +- 0.08))
     assert idn.after.success
     p, s = idn.after.effects["wind"]["params"], idn.after.effects["wind"]["std"]
     for k, w in zip(("wx", "wy", "wz"), wind, strict=True):

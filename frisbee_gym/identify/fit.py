@@ -538,14 +538,29 @@ def _solve(prob: Problem, sigma: float, max_nfev: int, chi2_tol: float, bar, rob
     u, nfev = sol.x, sol.nfev
     success = sol.status > 0
     message = str(sol.message)
-    bounded = bool(np.any(u < lo) or np.any(u > hi))
-    if bounded:
-        # Levenberg-Marquardt (unbounded, the fast path) left the physical bounds: continue with the
-        # bounded trust-region reflective method from its solution moved just inside them
-        inside = np.clip(u, lo + 1e-3 * (hi - lo).clip(max=1.0), hi - 1e-3 * (hi - lo).clip(max=1.0))
-        sol = least_squares(prob.residual, inside, jac=jac, method="trf", bounds=(lo, hi),
-                            x_scale="jac", ftol=ftol, xtol=1e-10, gtol=1e-12, max_nfev=max_nfev)
-        u, nfev = sol.x, nfev + sol.nfev
+    held = np.zeros(prob.n_u, dtype=bool)
+    for _ in range(3):
+        out = (u < lo) | (u > hi)
+        if not np.any(out):
+            break
+        # Levenberg-Marquardt (unbounded, the fast path) left the physical bounds: hold the parameters
+        # that left at their bounds (an active set) and run it again on the others, from its solution.
+        # (A bounded trust-region reflective fit from there crawled: on the wind set it stopped 100 chi^2
+        # above the minimum, "converged", with the wind 5 std off.)
+        held |= out
+        u = np.clip(u, lo, hi)
+        free = ~held
+        base_u = u.copy()
+
+        def full(v, base_u=base_u, free=free):
+            w = base_u.copy()
+            w[free] = v
+            return w
+
+        sol = least_squares(lambda v, full=full: prob.residual(full(v)), u[free],
+                            jac=lambda v, full=full, free=free: jac(full(v))[:, free], method="lm", x_scale="jac",
+                            ftol=ftol, xtol=1e-10, gtol=1e-12, max_nfev=max_nfev)
+        u, nfev = full(sol.x), nfev + sol.nfev
         success = sol.status > 0
         message = str(sol.message)
     if not robust:
@@ -560,12 +575,22 @@ def _solve(prob: Problem, sigma: float, max_nfev: int, chi2_tol: float, bar, rob
         if hist[-2] - hist[-1] < chi2_tol:
             raise StopIteration
 
-    sol = least_squares(prob.residual, u, jac=jac, method="trf", loss="huber", f_scale=f_scale,
-                        x_scale="jac", max_nfev=max(max_nfev - nfev, 5), xtol=1e-12, ftol=1e-12,
-                        gtol=1e-12, callback=callback, bounds=(lo, hi) if bounded else (-np.inf, np.inf))
+    # the polish moves only what LM moved (the active set stays on its bounds)
+    fr = ~held
+    base_u = u.copy()
+
+    def full(v):
+        w = base_u.copy()
+        w[fr] = v
+        return w
+
+    sol = least_squares(lambda v: prob.residual(full(v)), u[fr], jac=lambda v: jac(full(v))[:, fr], method="trf",
+                        loss="huber", f_scale=f_scale, x_scale="jac", max_nfev=max(max_nfev - nfev, 5), xtol=1e-12,
+                        ftol=1e-12, gtol=1e-12, callback=callback)
+    sol.x = full(sol.x)
     nfev += sol.nfev
-    # (unbounded where LM stayed inside the bounds: a bounded TRF scales its steps differently even far
-    # from the bounds, and on the wind set crawled to a false "converged"; a polish that left them is dropped)
+    # (unbounded: a bounded TRF scales its steps differently even far from the bounds; a polish that
+    # left them is dropped)
     inside = bool(np.all(sol.x >= lo) and np.all(sol.x <= hi))
     if 2.0 * sol.cost / s2 <= hist[0] + 1e-9 and inside:
         u = sol.x
