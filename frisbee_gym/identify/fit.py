@@ -539,6 +539,7 @@ def _solve(prob: Problem, sigma: float, max_nfev: int, chi2_tol: float, bar, rob
     success = sol.status > 0
     message = str(sol.message)
     held = np.zeros(prob.n_u, dtype=bool)
+    u_lm = u
     for _ in range(3):
         out = (u < lo) | (u > hi)
         if not np.any(out):
@@ -563,6 +564,19 @@ def _solve(prob: Problem, sigma: float, max_nfev: int, chi2_tol: float, bar, rob
         u, nfev = full(sol.x), nfev + sol.nfev
         success = sol.status > 0
         message = str(sol.message)
+    if np.any(held):
+        # the active set can hold a parameter that a later step would bring back inside (in a
+        # continuation's short horizons it held the real drives' fit 15 x above its minimum), so the
+        # bounded trust-region reflective fit from LM's solution moved inside is tried as well, and the
+        # lower of the two kept: on the wind set the active set wins, on the shotshaper drives TRF
+        inside = np.clip(u_lm, lo + 1e-3 * (hi - lo).clip(max=1.0), hi - 1e-3 * (hi - lo).clip(max=1.0))
+        alt = least_squares(prob.residual, inside, jac=jac, method="trf", bounds=(lo, hi), x_scale="jac",
+                            ftol=ftol, xtol=1e-10, gtol=1e-12, max_nfev=max_nfev)
+        nfev += alt.nfev
+        r_act = prob.residual(u)
+        if float(alt.fun @ alt.fun) < float(r_act @ r_act):
+            u, success, message = alt.x, alt.status > 0, str(alt.message)
+            held = np.zeros(prob.n_u, dtype=bool)
     if not robust:
         return u, nfev, counter[0], success, message
     r = prob.residual(u)
