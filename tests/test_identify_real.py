@@ -29,7 +29,7 @@ PRIORS = parse_priors(None, "height=1.5:0.3,spin=130:30")
 #: measured: 75.8 mm horizontal rms against a noise of sqrt(2) x 19.9 mm = 28.2 mm, a factor 2.7
 RMS_FACTOR = 4.0
 #: the landing error of throw6 predicted from throw1 (docs/identify.md, real data)
-LANDING_ERROR_M = {"throw6": 12.0}  # measured 7.45 m: lands at x = 79.9 m against 87.4 m
+LANDING_ERROR_M = {"throw6": 12.0}  # measured 8.33 m: lands at (86.9, 25.9) m against (87.4, 17.6) m
 
 
 @pytest.fixture(scope="module")
