@@ -47,13 +47,12 @@ def test_wind_found_and_recovered():
     idn = identify(data, "hummel-long")
     assert idn.effects_added[0] == "wind"
     # 10 free coefficients absorb only part of the wind. "before" is the best declared fit the loop
-    # finds (issue 12): 5.19 mm here (1.50 x the noise; the first declared fit, 5.98 mm, and 6.9 mm
-    # before the bounds' active set)
+    # finds (issue 12): 6.12 mm here (1.77 x the noise; 6.9 mm before the physical bounds)
     assert idn.before.rms_m > 1.3 * RMS_NOISE
     assert idn.after.rms_m < 1.15 * RMS_NOISE
     # the final fit is a converged minimum, so its std is meaningful: within 3 std (+1 cm/s) per axis.
-    # Measured: (2.07 +- 0.09, -1.53 +- 0.05, 0.02 +- 0.10) m/s, with CMq and CNr held on their bounds (0)
-    # by the active set (issue 12; before the bounds: (2.06 +- 0.08, -1.53 +- 0.04, 0.04 +- 0.08))
+    # Measured: (2.06 +- 0.08, -1.52 +- 0.04, -0.01 +- 0.09) m/s, CNr on its bound 0 (issue 12; before
+    # the bounds: (2.06 +- 0.08, -1.53 +- 0.04, 0.04 +- 0.08))
     assert idn.after.success
     p, s = idn.after.effects["wind"]["params"], idn.after.effects["wind"]["std"]
     for k, w in zip(("wx", "wy", "wz"), wind, strict=True):
