@@ -155,6 +155,7 @@ def _top(seed, **kw):
     return top_view(data), truth
 
 
+@pytest.mark.slow  # 626 s at a load average of 7 on 2 cores (the top view's fits crawl): see the report
 def test_top_view_control_adds_nothing():
     """Partial data must not create false effects: on a top view of a control set nothing is added,
     the rms is the horizontal noise, and before = after (the best declared fit is both)."""
