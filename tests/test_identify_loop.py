@@ -34,6 +34,7 @@ def test_control_set_adds_nothing():
     idn = identify(data, "hummel-long")
     assert idn.effects_added == []
     assert idn.after.rms_m < 1.15 * RMS_NOISE
+    assert idn.before.rms_m == idn.after.rms_m  # nothing added: the best declared fit is before and after
     assert idn.diagnostics_after.white
     # the planted outliers (3 per flight, 0.3 m) are all caught
     assert sum(int(o.sum()) for o in idn.data.outliers) >= 6
@@ -45,11 +46,13 @@ def test_wind_found_and_recovered():
     data, _ = _data(12, wind=wind)
     idn = identify(data, "hummel-long")
     assert idn.effects_added[0] == "wind"
-    assert idn.before.rms_m > 1.5 * RMS_NOISE  # 10 free coefficients absorb only part of the wind
+    # 10 free coefficients absorb only part of the wind. "before" is the best declared fit the loop
+    # finds (issue 12): 6.12 mm here (1.77 x the noise; 6.9 mm before the physical bounds)
+    assert idn.before.rms_m > 1.3 * RMS_NOISE
     assert idn.after.rms_m < 1.15 * RMS_NOISE
-    # the final fit is a converged minimum, so its std is meaningful: within 3 std (+1 cm/s) per axis. The
-    # main fit here runs out of evaluations at chi^2 1029.6 with wind (1.62 +- 0.11, -1.32 +- 0.05), 3.6
-    # and 3.8 std off; identify continues it to chi^2 964.7 and (2.06 +- 0.08, -1.53 +- 0.04, 0.04 +- 0.08)
+    # the final fit is a converged minimum, so its std is meaningful: within 3 std (+1 cm/s) per axis.
+    # Measured: (2.06 +- 0.08, -1.52 +- 0.04, -0.01 +- 0.09) m/s, CNr on its bound 0 (issue 12; before
+    # the bounds: (2.06 +- 0.08, -1.53 +- 0.04, 0.04 +- 0.08))
     assert idn.after.success
     p, s = idn.after.effects["wind"]["params"], idn.after.effects["wind"]["std"]
     for k, w in zip(("wx", "wy", "wz"), wind, strict=True):
@@ -140,3 +143,60 @@ def test_alpha_range_shrinks_the_coefficient_error():
     wide = stds([THESIS_LIKE[0], THESIS_LIKE[4]])
     assert wide["CLa"] < 0.7 * narrow["CLa"]
     assert wide["CDa"] < 0.7 * narrow["CDa"]
+
+
+def _top(seed, **kw):
+    """A top-view copy (x, y; z only at the last sample) of a two-flight set at 50 Hz: the truth is
+    known, only what is seen changes. Expected rms at the noise: sqrt(2) x 2 mm (horizontal)."""
+    from frisbee_gym.identify.synth import top_view
+
+    data, truth = make_flights(THESIS_LIKE[:2], noise_m=NOISE, seed=seed, n_outliers=2, rate_hz=50, t_max=2.0,
+                               **kw)
+    return top_view(data), truth
+
+
+@pytest.mark.slow  # 626 s at a load average of 7 on 2 cores (the top view's fits crawl): see the report
+def test_top_view_control_adds_nothing():
+    """Partial data must not create false effects: on a top view of a control set nothing is added,
+    the rms is the horizontal noise, and before = after (the best declared fit is both)."""
+    data, _ = _top(11)
+    idn = identify(data, "hummel-long")
+    assert idn.effects_added == []
+    assert idn.after.rms_m < 1.15 * math.sqrt(2) * NOISE
+    assert idn.before.rms_m == idn.after.rms_m
+    assert sum(int(o.sum()) for o in idn.data.outliers) >= 4
+
+
+@pytest.mark.slow
+def test_top_view_wind_found():
+    """The top view of a wind set: the wind (not the log-law shear, not a generic force) is found and
+    its horizontal components recovered within 3 std + 5 cm/s."""
+    wind = (2.0, -1.5, 0.0)
+    data, _ = _top(12, wind=wind)
+    idn = identify(data, "hummel-long")
+    assert idn.effects_added == ["wind"]
+    assert idn.after.rms_m < 1.15 * math.sqrt(2) * NOISE < idn.before.rms_m
+    p, s = idn.after.effects["wind"]["params"], idn.after.effects["wind"]["std"]
+    for k, w in zip(("wx", "wy"), wind[:2], strict=True):
+        assert abs(p[k] - w) < 3 * s[k] + 0.05, (k, p[k], s[k])
+
+
+def test_cli_holdout_reports_each_held_flight(tmp_path):
+    """--holdout: the model fitted on one file predicts each flight of another from its first
+    --holdout-window s; the report has the issue's keys per held flight. A synthetic flight from the
+    same truth, held model = truth (nothing fitted): the prediction is at the noise and lands
+    near the last sample (taken up to 20 ms, 0.25 m, before the touchdown)."""
+    fit_set, _ = make_flights(THESIS_LIKE[:1], noise_m=NOISE, seed=2, rate_hz=50, t_max=1.5)
+    held, _ = make_flights(THESIS_LIKE[1:2], noise_m=NOISE, seed=5, rate_hz=50, t_max=5.0)
+    paths = []
+    for name, d in (("fit", fit_set), ("held", held)):
+        p = tmp_path / f"{name}.csv"
+        write_flights(p, d.names, [f.t for f in d.flights], [f.position for f in d.flights])
+        paths.append(p)
+    rep_path = tmp_path / "r.json"
+    assert main([str(paths[0]), "--quiet", "--fit", "none", "--effects", "none", "--holdout", str(paths[1]),
+                 "--holdout-window", "0.8", "--report", str(rep_path)]) == 0
+    h = json.loads(rep_path.read_text())["holdout"]["s1"]
+    for key in ("rms_before_m", "rms_after_m", "landing_error_before_m", "landing_error_after_m"):
+        assert key in h
+    assert h["rms_after_m"] < 0.05 and h["landing_error_after_m"] < 0.5  # last sample: < 20 ms before touchdown
