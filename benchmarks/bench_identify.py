@@ -10,7 +10,7 @@ Anchors measured in the same run:
 Usage: ``python benchmarks/bench_identify.py [--repeat 3] [--flights 3] [--rate 200]``
 
 ``--real``: instead, the joint fit of the two measured shotshaper drives (tests/data, top view, 30 Hz,
-6 s, issue 12) from the data alone (continuation over the time horizon) with the declared model, then
+6 s) from the data alone (continuation over the time horizon) with the declared model, then
 with the ``shear`` effect from that solution, against an anchor of one batched simulation of the two throws;
 target <= 5 minutes each.
 """

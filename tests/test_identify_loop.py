@@ -47,11 +47,11 @@ def test_wind_found_and_recovered():
     idn = identify(data, "hummel-long")
     assert idn.effects_added[0] == "wind"
     # 10 free coefficients absorb only part of the wind. "before" is the best declared fit the loop
-    # finds (issue 12): 6.12 mm here (1.77 x the noise; 6.9 mm before the physical bounds)
+    # finds: 6.12 mm here (1.77 x the noise; 6.9 mm before the physical bounds)
     assert idn.before.rms_m > 1.3 * RMS_NOISE
     assert idn.after.rms_m < 1.15 * RMS_NOISE
     # the final fit is a converged minimum, so its std is meaningful: within 3 std (+1 cm/s) per axis.
-    # Measured: (2.06 +- 0.08, -1.52 +- 0.04, -0.01 +- 0.09) m/s, CNr on its bound 0 (issue 12; before
+    # Measured: (2.06 +- 0.08, -1.52 +- 0.04, -0.01 +- 0.09) m/s, CNr on its bound 0 (before
     # the bounds: (2.06 +- 0.08, -1.53 +- 0.04, 0.04 +- 0.08))
     assert idn.after.success
     p, s = idn.after.effects["wind"]["params"], idn.after.effects["wind"]["std"]

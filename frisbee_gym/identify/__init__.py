@@ -1,4 +1,4 @@
-"""System identification from measured flights (Hummel 2003, Ch. 3), closing the loop of issue 4.
+"""System identification from measured flights (Hummel 2003, Ch. 3): closing the loop.
 
 Fit the declared 10-coefficient model and each flight's initial conditions, diagnose the residual,
 add the candidate effects that explain it (wind, Robins-Magnus side force, spin-dependent lift and

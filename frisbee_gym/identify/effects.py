@@ -53,9 +53,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from frisbee_gym.physics import EXTRA_BASIS, PARAM_INDEX
-
-EXTRA_NAMES: tuple[str, ...] = tuple(f"x_{ax}_{b}" for ax in ("D", "L", "S") for b in EXTRA_BASIS)
+from frisbee_gym.physics import EXTRA_NAMES, PARAM_INDEX
 
 
 @dataclass(frozen=True)

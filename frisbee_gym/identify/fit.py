@@ -28,6 +28,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from frisbee_gym.physics import (
+    COEFFICIENT_NAMES,
     PARAM_INDEX,
     Air,
     Disc,
@@ -42,7 +43,6 @@ from .data import FlightSet
 from .effects import Effect
 from .priors import RELEASE_KEYS, Priors
 
-COEFFICIENT_NAMES: tuple[str, ...] = ("CLo", "CLa", "CDo", "CDa", "CMo", "CMa", "CRr", "CMq", "CRp", "CNr")
 #: Typical magnitudes (scaling and finite-difference steps) of the coefficients.
 COEFF_TYPICAL = dict(CLo=0.1, CLa=0.5, CDo=0.05, CDa=0.2, CMo=0.02, CMa=0.1, CRr=0.002, CMq=0.005,
                      CRp=0.005, CNr=1e-5)
@@ -73,8 +73,6 @@ COEFF_BOUNDS: dict[str, tuple[float, float]] = {
     "CLa": (0.05, 20.0), "CDo": (0.005, 2.0), "CDa": (0.0, 20.0),
     "CMq": (-1.0, 0.0), "CRp": (-1.0, 0.0), "CNr": (-1e-2, 0.0),
 }
-#: Multi-core batch kernel: None lets simulate_batch decide (on for 8 or more flights).
-PARALLEL: bool | None = None
 
 
 def parse_fit(spec: str | list[str] | tuple[str, ...] | None) -> tuple[str, ...]:
@@ -233,7 +231,7 @@ class Problem:
     def _fly(self, params: np.ndarray, s12: np.ndarray, rows: np.ndarray) -> np.ndarray:
         y0 = thesis_to_public(s12)
         res = simulate_batch(y0, model=self.model, params=params, t_eval=self.teval[rows], t_end=self.t_end,
-                             ground=False, parallel=PARALLEL,
+                             ground=False,
                              rtol=self.rtol, atol=self.atol)
         self.n_sims += len(rows)
         self.n_batches += 1

@@ -1,6 +1,6 @@
 """Synthetic measured flights: a truth model with effects switched on, noise, gaps and outliers.
 
-Used by the tests and the benchmark to check the estimator where the truth is known (issue 4). All
+Used by the tests and the benchmark to check the estimator where the truth is known. All
 randomness comes from the ``rng`` / ``seed`` given (``numpy.random.default_rng``); no global state.
 """
 
@@ -10,7 +10,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from frisbee_gym.physics import PARAM_INDEX, Air, Disc, get_model, param_matrix, release_states, simulate_batch
+from frisbee_gym.physics import (
+    COEFFICIENT_NAMES,
+    PARAM_INDEX,
+    Air,
+    Disc,
+    get_model,
+    param_matrix,
+    release_states,
+    simulate_batch,
+)
 
 from .data import Flight, FlightSet
 
@@ -115,8 +124,7 @@ def make_flights(
 
 
 def truth_coefficients(truth: Truth) -> dict[str, float]:
-    names = ("CLo", "CLa", "CDo", "CDa", "CMo", "CMa", "CRr", "CMq", "CRp", "CNr")
-    return {n: float(truth.params[PARAM_INDEX[n]]) for n in names}
+    return {n: float(truth.params[PARAM_INDEX[n]]) for n in COEFFICIENT_NAMES}
 
 
 def top_view(data: FlightSet) -> FlightSet:

@@ -5,6 +5,7 @@ Public frame: x downrange, y left, z up, origin on the ground below the release 
 """
 
 from .coefficients import (
+    COEFFICIENT_NAMES,
     EXTRA_BASIS,
     EXTRA_NAMES,
     MODEL_NAMES,
@@ -28,8 +29,8 @@ from .frames import (
 from .result import BatchResult, FlightResult
 
 __all__ = [
-    "EXTRA_BASIS", "EXTRA_NAMES", "MODEL_NAMES", "N_PARAMS", "PARAM_INDEX", "PARAM_NAMES", "AeroModel",
-    "get_model", "Air", "Disc", "Flyer", "ReleaseOutcome", "aero_coefficients", "aero_loads", "param_matrix",
+    "COEFFICIENT_NAMES", "EXTRA_BASIS", "EXTRA_NAMES", "MODEL_NAMES", "N_PARAMS", "PARAM_INDEX", "PARAM_NAMES",
+    "AeroModel", "get_model", "Air", "Disc", "Flyer", "ReleaseOutcome", "aero_coefficients", "aero_loads", "param_matrix",
     "simulate", "simulate_batch", "Release", "normal_up", "pose_to_state", "public_to_thesis", "release_state",
     "release_states", "thesis_to_public", "BatchResult", "FlightResult",
 ]
