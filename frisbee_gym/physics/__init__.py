@@ -30,7 +30,8 @@ from .result import BatchResult, FlightResult
 
 __all__ = [
     "COEFFICIENT_NAMES", "EXTRA_BASIS", "EXTRA_NAMES", "MODEL_NAMES", "N_PARAMS", "PARAM_INDEX", "PARAM_NAMES",
-    "AeroModel", "get_model", "Air", "Disc", "Flyer", "ReleaseOutcome", "aero_coefficients", "aero_loads", "param_matrix",
+    "AeroModel", "get_model", "Air", "Disc", "Flyer", "ReleaseOutcome", "aero_coefficients", "aero_loads",
+    "param_matrix",
     "simulate", "simulate_batch", "Release", "normal_up", "pose_to_state", "public_to_thesis", "release_state",
     "release_states", "thesis_to_public", "BatchResult", "FlightResult",
 ]
