@@ -17,7 +17,7 @@ import pytest
 
 from frisbee_gym.identify.cli import main
 from frisbee_gym.identify.data import write_flights
-from frisbee_gym.identify.diagnose import identify
+from frisbee_gym.identify.select import identify
 from frisbee_gym.identify.synth import THESIS_LIKE, make_flights
 
 NOISE = 0.002
@@ -66,7 +66,7 @@ def test_magnus_side_force_found_alone(seed):
     force proportional to AdvR = d spin / 2v and one proportional to (v_ref/v)^2 are nearly collinear, and
     which of them wins is decided by the noise (magnus in 1 of 5 seeds, measured); a third release at
     46.5 rad/s separates them (magnus in 5 of 5: seeds 13, 21-24). Seed 13 also needs the generic residual's
-    margin (diagnose.GENERIC_MARGIN): its four free terms came within 2.8 EBIC of magnus and, without the
+    margin (select.GENERIC_MARGIN): its four free terms came within 2.8 EBIC of magnus and, without the
     margin, took its place (seen with a fresh install of the same pinned ranges). With seed 21 the forward
     rounds add the residual, spin_lift and magnus; the swap and the backward pass leave magnus alone.
     With seed 26 magnus's linearised score ranks it out of the round's refits; the swap puts it in the

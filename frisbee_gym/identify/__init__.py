@@ -11,13 +11,14 @@ drag, a generic data-driven residual force), refit, and report. See docs/identif
 """
 
 from .data import DataError, Flight, FlightSet, flag_outliers, noise_sigma, read_flights, write_flights
-from .diagnose import Identification, diagnose, identify
+from .diagnose import diagnose
 from .effects import EFFECT_NAMES, LIBRARY, Effect
 from .fit import FitResult, fit_flights
+from .select import Identification, Trial, identify
 from .synth import make_flights
 
 __all__ = [
     "DataError", "Flight", "FlightSet", "flag_outliers", "noise_sigma", "read_flights", "write_flights",
-    "Identification", "diagnose", "identify", "EFFECT_NAMES", "LIBRARY", "Effect", "FitResult",
+    "Identification", "Trial", "diagnose", "identify", "EFFECT_NAMES", "LIBRARY", "Effect", "FitResult",
     "fit_flights", "make_flights",
 ]

@@ -20,13 +20,13 @@ import sys
 from frisbee_gym.physics import MODEL_NAMES
 
 from .data import DataError, read_flights
-from .diagnose import identify
 from .effects import EFFECT_NAMES, parse_effects
 from .fit import parse_fit
 from .holdout import holdout_report
 from .priors import parse_disc, parse_priors
 from .report import _clean as clean_json
 from .report import build_report, format_table, plot_residuals, write_report
+from .select import identify
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -9,10 +9,11 @@ from pathlib import Path
 import numpy as np
 
 from .data import FlightSet
-from .diagnose import Identification, residual_axes
+from .diagnose import residual_axes
 from .effects import LIBRARY, residual_effect
 from .fit import COEFFICIENT_NAMES, IC_NAMES, FitResult, Problem
 from .holdout import held_values
+from .select import Identification
 
 
 def _effects_of(res: FitResult) -> tuple:
