@@ -54,7 +54,10 @@ from .frames import normalize_quaternion, release_state_into
 class KernelModel(NamedTuple):
     """The coefficient model as the kernels read it: the kind code (``coefficients.KIND_*``, plus
     :data:`KIND_EXTRA` when extra-force terms are set) and the P&C tables
-    (:class:`~frisbee_gym.physics.coefficients.SplineTables`; placeholders for linear models)."""
+    (:class:`~frisbee_gym.physics.coefficients.SplineTables`; placeholders for linear models). The entry
+    points take it whole and unpack it once per flight: the right-hand side gets the arrays one by one,
+    as a tuple field read per evaluation costs a reference count each time (measured +30-40 % per
+    evaluation)."""
 
     kind: int
     t1x: np.ndarray
@@ -217,7 +220,7 @@ def _smoothstep(s):
 
 
 @njit(cache=True, inline="always")
-def coefficients(alpha, S, wspin, p, km):
+def coefficients(alpha, S, wspin, p, kind, t1x, t1c, n1, t2x, t2y, t2c):
     """The aerodynamic coefficients at angle of attack ``alpha`` in [-pi/2, pi/2] (rad; > 0 = air from
     below) and spin parameter ``S`` (AdvR), for every attitude (docs/physics.md, "Outside the measured
     range").
@@ -231,15 +234,15 @@ def coefficients(alpha, S, wspin, p, km):
     """
     inside = ALPHA_LO <= alpha <= ALPHA_HI
     a_b = alpha if inside else (ALPHA_HI if alpha > ALPHA_HI else ALPHA_LO)  # the range end nearest
-    if (km.kind & 7) != KIND_LINEAR:
-        CL, CD, CM, dCL, dCD, dCM = _spline3(a_b, km.t1x, km.t1c, km.n1)  # slopes unused (and dropped) inside
+    if (kind & 7) != KIND_LINEAR:
+        CL, CD, CM, dCL, dCD, dCM = _spline3(a_b, t1x, t1c, n1)  # slopes unused (and dropped) inside
         # CRr(alpha, AdvR), interp2 spline. Mirror symmetry makes the roll moment odd in spin; below
         # the first measured spin row (AdvR = 0.17) it is faded linearly to zero at zero spin, so it
         # stays continuous (the table's AdvR = 0 row, |CRr| <= 0.002, contradicts that symmetry).
         Sa = abs(S)
-        Croll = _spline2(alpha, Sa, km.t2x, km.t2y, km.t2c)
-        if Sa < km.t2y[1]:
-            Croll *= Sa / km.t2y[1]
+        Croll = _spline2(alpha, Sa, t2x, t2y, t2c)
+        if Sa < t2y[1]:
+            Croll *= Sa / t2y[1]
         if S < 0.0:
             Croll = -Croll
     else:
@@ -301,7 +304,7 @@ def wind_scale(h, p):
 
 
 @njit(cache=True, inline="always")
-def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, km, diag):
+def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag):
     """Aerodynamic force and moment on the disc (Hummel 2003, App. B ``discfltEOM.m``).
 
     Inputs are in one right-handed frame (any: the expressions are covariant): the velocity relative to
@@ -360,7 +363,7 @@ def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, km, diag):
     qdyn = 0.5 * p[_RHO] * vmag * vmag
     S = d * wspin / (2.0 * vmag)  # AdvR, spin parameter (App. A)
 
-    CL, CD, CM, Croll, w = coefficients(alpha, S, wspin, p, km)
+    CL, CD, CM, Croll, w = coefficients(alpha, S, wspin, p, kind, t1x, t1c, n1, t2x, t2y, t2c)
 
     # extra force coefficients (effects the thesis lacks; zero in the presets)
     if vmag > 0.0:
@@ -370,7 +373,7 @@ def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, km, diag):
     dC0 = 0.0
     dC1 = 0.0
     dC2 = 0.0
-    for ax_i in range(3 if km.kind & KIND_EXTRA else 0):
+    for ax_i in range(3 if kind & KIND_EXTRA else 0):
         b = _X0 + 8 * ax_i
         s_ = (p[b] + p[b + 1] * alpha + p[b + 2] * alpha * alpha + p[b + 3] * S + p[b + 4] * S * alpha
               + p[b + 5] * S * S + p[b + 6] * vinv + p[b + 7] * vinv * vinv)
@@ -425,7 +428,7 @@ def aero(vx, vy, vz, c3x, c3y, c3z, wx, wy, wz, p, km, diag):
 
 
 @njit(cache=True, inline="always")
-def rhs_quat(y, p, km, diag, out):
+def rhs_quat(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
     """Singularity-free Newton-Euler equations in the public frame (the default formulation)."""
     qw, qx, qy, qz = y[6], y[7], y[8], y[9]
     qn = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
@@ -447,7 +450,7 @@ def rhs_quat(y, p, km, diag, out):
     ws = wind_scale(y[2], p)
     Fx, Fy, Fz, Mx, My, Mz = aero(
         y[3] - ws * p[_WX], y[4] - ws * p[_WY], y[5] - p[_WZ], -r02, -r12, -r22, wx, wy, wz,
-        p, km, diag,
+        p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag,
     )
     m = p[_M]
     out[0] = y[3]
@@ -479,7 +482,7 @@ def rhs_quat(y, p, km, diag, out):
 
 
 @njit(cache=True, inline="always")
-def rhs_euler(y, p, km, diag, out):
+def rhs_euler(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
     """The thesis's 12-state equations exactly as App. B ``discfltEOM.m`` (thesis frame, z down)."""
     f = y[6]
     th = y[7]
@@ -505,7 +508,7 @@ def rhs_euler(y, p, km, diag, out):
     ws = wind_scale(-y[2], p)
     Fx, Fy, Fz, Mx, My, Mz = aero(
         y[3] - ws * p[_WX], y[4] + ws * p[_WY], y[5] + p[_WZ], c3x, c3y, c3z, wx, wy, wz,
-        p, km, diag,
+        p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag,
     )
     m = p[_M]
     Ia = p[_IA]
@@ -530,11 +533,11 @@ def rhs_euler(y, p, km, diag, out):
 
 
 @njit(cache=True, inline="always")
-def _rhs(form, y, p, km, diag, out):
+def _rhs(form, y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
     if form == FORM_QUAT:
-        rhs_quat(y, p, km, diag, out)
+        rhs_quat(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out)
     else:
-        rhs_euler(y, p, km, diag, out)
+        rhs_euler(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out)
 
 
 @njit(cache=True, inline="always")
@@ -639,6 +642,7 @@ def fly(y0, p, km, cfg, teval, out_states, out_final, out_summary):
     ``teval[k]`` (held at the landing state once landed). ``out_summary`` receives
     ``[landed, t_final, peak_height, n_rhs, n_steps, failed]``.
     """
+    kind, t1x, t1c, n1, t2x, t2y, t2c = km  # the arrays travel unpacked inside (no per-call refcounting)
     form, t_end, ground, rtol, atol, h_max, max_steps = (cfg.form, cfg.t_end, cfg.ground, cfg.rtol, cfg.atol,
                                                          cfg.h_max, cfg.max_steps)
     n = 13 if form == FORM_QUAT else 12
@@ -659,7 +663,7 @@ def fly(y0, p, km, cfg, teval, out_states, out_final, out_summary):
     n_teval = teval.shape[0]
     t = 0.0
     it = _fill_from(teval, 0, 0.0, out_states, y)
-    _rhs(form, y, p, km, diag, k1)
+    _rhs(form, y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k1)
     n_rhs = 1
     peak = zsign * y[2]
     landed = False
@@ -679,7 +683,7 @@ def fly(y0, p, km, cfg, teval, out_states, out_final, out_summary):
             if st == 6:
                 for k in range(n):
                     ynew[k] = ytmp[k]
-            _rhs(form, ytmp, p, km, diag, K[st])
+            _rhs(form, ytmp, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, K[st])
         n_rhs += 6
         err = 0.0
         finite = True
@@ -743,7 +747,7 @@ def fly(y0, p, km, cfg, teval, out_states, out_final, out_summary):
 
 
 @njit(cache=True, inline="always")
-def rhs_split(z, p, km, out):
+def rhs_split(z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, out):
     """The quaternion form's physics in gyroscopic-split variables (public frame), for METHOD_ARK3.
 
     State ``z`` (N_SPLIT = 15): ``[x y z vx vy vz | qc (4) | wp (3) | s | gamma]``. ``qc`` is the attitude
@@ -775,7 +779,7 @@ def rhs_split(z, p, km, out):
     ws = wind_scale(z[2], p)
     Fx, Fy, Fz, Mx, My, Mz = aero(
         z[3] - ws * p[_WX], z[4] - ws * p[_WY], z[5] - p[_WZ], -nx, -ny, -nz, px + s * nx, py + s * ny, pz + s * nz,
-        p, km, np.empty(0),
+        p, kind, t1x, t1c, n1, t2x, t2y, t2c, np.empty(0),
     )
     m = p[_M]
     Ia = p[_IA]
@@ -865,6 +869,7 @@ def fly_ark(y0, p, km, cfg, teval, out_states, out_final, out_summary):
     ``(I - a [n x])^-1 b = (b + a n x b + a^2 (n . b) n) / (1 + a^2)``. Dense output, landing and outputs
     as :func:`fly` (cubic Hermite on the split state, mapped back to the public state).
     """
+    kind, t1x, t1c, n1, t2x, t2y, t2c = km  # the arrays travel unpacked inside (no per-call refcounting)
     t_end, ground, rtol, atol, h_max, max_steps = cfg.t_end, cfg.ground, cfg.rtol, cfg.atol, cfg.h_max, cfg.max_steps
     ns = N_SPLIT
     z = np.empty(ns)
@@ -879,7 +884,7 @@ def fly_ark(y0, p, km, cfg, teval, out_states, out_final, out_summary):
     n_teval = teval.shape[0]
     t = 0.0
     it = _fill_from(teval, 0, 0.0, out_states, y0)
-    nx, ny, nz, om = rhs_split(z, p, km, FE[0])
+    nx, ny, nz, om = rhs_split(z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, FE[0])
     _gyro_term(z, nx, ny, nz, om, FI[0])
     for k in range(ns):
         fz[k] = FE[0, k] + FI[0, k]
@@ -907,7 +912,7 @@ def fly_ark(y0, p, km, cfg, teval, out_states, out_final, out_summary):
             zt[10] = (bx + a * (my * bz - mz * by) + nb * mx) * inv
             zt[11] = (by + a * (mz * bx - mx * bz) + nb * my) * inv
             zt[12] = (bz + a * (mx * by - my * bx) + nb * mz) * inv
-            nx, ny, nz, om = rhs_split(zt, p, km, FE[st])
+            nx, ny, nz, om = rhs_split(zt, p, kind, t1x, t1c, n1, t2x, t2y, t2c, FE[st])
             _gyro_term(zt, nx, ny, nz, om, FI[st])
         n_rhs += 3
         err = 0.0
@@ -941,7 +946,7 @@ def fly_ark(y0, p, km, cfg, teval, out_states, out_final, out_summary):
         znew[11] -= drift * my
         znew[12] -= drift * mz
         znew[13] += drift
-        nx, ny, nz, om = rhs_split(znew, p, km, FE[0])
+        nx, ny, nz, om = rhs_split(znew, p, kind, t1x, t1c, n1, t2x, t2y, t2c, FE[0])
         _gyro_term(znew, nx, ny, nz, om, FI[0])
         n_rhs += 1
         for k in range(ns):
@@ -1012,6 +1017,7 @@ def loads_quat(states, P, km, out):
     ``out[:, :8]`` = alpha, S, lift, drag, roll, pitch, spin moments, q; ``out[:, 8:11]`` aero force
     (world), ``out[:, 11:14]`` aero moment (world).
     """
+    kind, t1x, t1c, n1, t2x, t2y, t2c = km  # the arrays travel unpacked inside (no per-call refcounting)
     diag = np.empty(8)
     for i in range(states.shape[0]):
         p = P[i if P.shape[0] > 1 else 0]
@@ -1027,7 +1033,7 @@ def loads_quat(states, P, km, out):
         r22 = 1 - 2 * (qx * qx + qy * qy)
         ws = wind_scale(y[2], p)
         F = aero(y[3] - ws * p[_WX], y[4] - ws * p[_WY], y[5] - p[_WZ], -r02, -r12, -r22, y[10], y[11], y[12],
-                 p, km, diag)
+                 p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag)
         for k in range(8):
             out[i, k] = diag[k]
         for k in range(6):
@@ -1038,8 +1044,9 @@ def loads_quat(states, P, km, out):
 def coefficient_curves(alpha, S, wspin, p, km, out):
     """:func:`coefficients` along body angles of attack ``alpha`` (n,) in [-pi/2, pi/2]:
     ``out[:, :5]`` = CL, CD, CM, Croll, blend weight."""
+    kind, t1x, t1c, n1, t2x, t2y, t2c = km  # the arrays travel unpacked inside (no per-call refcounting)
     for i in range(alpha.shape[0]):
-        r = coefficients(alpha[i], S, wspin, p, km)
+        r = coefficients(alpha[i], S, wspin, p, kind, t1x, t1c, n1, t2x, t2y, t2c)
         for k in range(5):
             out[i, k] = r[k]
 
