@@ -11,6 +11,13 @@ Examples::
     python train.py --algo sac --reward target --seed 1 --json
     python train.py --algo oracle --reward target --json
     python train.py --env ArmThrow-v0 --algo handcrafted
+    python train.py --env ArmThrow-v0 --algo ppo --seed 1   # the tuned default: residual action mode
+    python train.py --env ArmThrow-v0 --algo ppo --plain-env  # the env's own plain setting
+
+For ``ArmThrow-v0`` train.py trains and evaluates with the env keyword arguments of
+``frisbee_gym.hyperparams.TRAIN_ENV_KWARGS`` (the residual action mode around the hand-crafted throw;
+docs/arm.md), then ``--reward``, then ``--env-kwargs`` on top; ``--plain-env`` drops them (the env's own
+defaults: sparse reward, raw torques).
     python train.py --algo ppo --save runs/ppo_distance.zip --tensorboard-log runs/tb
 """
 
@@ -52,6 +59,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--n-envs", type=int, default=None, help="parallel envs for training (default: tuned)")
     p.add_argument("--env-kwargs", default=None, metavar="JSON",
                    help='more env keyword arguments as a JSON object, e.g. \'{"release_alpha_range_deg": [-10, 30]}\'')
+    p.add_argument("--plain-env", action="store_true",
+                   help="the env's own defaults, without train.py's tuned env keyword arguments (ArmThrow-v0)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.add_argument("--save", default=None, help="save the trained SB3 model to this path")
     p.add_argument("--tensorboard-log", default=None,
@@ -86,7 +95,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 
 
 def env_kwargs(args: argparse.Namespace) -> dict[str, Any]:
-    kw: dict[str, Any] = {}
+    from frisbee_gym.hyperparams import train_env_kwargs
+
+    kw: dict[str, Any] = {} if getattr(args, "plain_env", False) else train_env_kwargs(args.env)
     if args.env == ARM and args.reward is not None:
         kw["reward"] = args.reward
     if args.env == FRISBEE:

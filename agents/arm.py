@@ -65,9 +65,16 @@ class ArmHandcrafted:
             self.last_unclipped = tau
             a = np.clip(tau / self.env.torque_limits, -1.0, 1.0)
             self.last_torque = a * self.env.torque_limits
-            actions[k, :6] = a
+            actions[k, :6] = self._residual(t, o, a) if self.env.action_mode == "residual" else a
             actions[k, 6] = -1.0
         return (actions[0] if single else actions), None
+
+    def _residual(self, t: float, o: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """In ``action_mode="residual"``: the residual that makes the env apply the torque fractions ``a``
+        (exactly 0 with the env's own gains, which are the defaults; else exact while it fits the box).
+        The release channel needs no change: +-1 releases / holds in either mode."""
+        law = self.env._law.torque(t, o[0:6], o[6:12]) / self.env.torque_limits
+        return np.clip((a - law) / self.env.residual_fraction, -1.0, 1.0)
 
 
 def report(seed: int = 0, arm_model: str = "measured-release") -> dict[str, Any]:

@@ -1,6 +1,10 @@
 """Frames of two ArmThrow-v0 throws side by side: the hand-crafted one and a trained SB3 policy.
 
-    python -m agents.arm_frames MODEL.zip OUT.png [--env-kwargs JSON] [--algo ppo|sac] [--seed 0]
+    python -m agents.arm_frames MODEL.zip OUT.png [--env-kwargs JSON] [--algo ppo|sac] [--seed 10000]
+
+The learned policy's env takes train.py's default keyword arguments for ArmThrow-v0
+(``frisbee_gym.hyperparams.TRAIN_ENV_KWARGS``, the residual action mode) with ``--env-kwargs`` on top,
+as ``train.py --env-kwargs`` does; ``--plain-env`` drops the defaults.
 
 Runs one seeded episode of each (the same seed) and draws the thrower with the env's own picture
 (:func:`frisbee_gym.arm.draw.arm_rgb`, through ``render()``) at common times of the acceleration phase,
@@ -40,6 +44,7 @@ def main() -> None:
     ap.add_argument("--algo", default="ppo", choices=("ppo", "sac"))
     ap.add_argument("--env-kwargs", type=json.loads, default={})
     ap.add_argument("--seed", type=int, default=10_000)
+    ap.add_argument("--plain-env", action="store_true", help="the env's own defaults, as train.py --plain-env")
     args = ap.parse_args()
 
     import gymnasium as gym
@@ -48,13 +53,16 @@ def main() -> None:
 
     import frisbee_gym  # noqa: F401
     from agents.arm import ArmHandcrafted
+    from frisbee_gym.hyperparams import train_env_kwargs
 
     times = (-0.30, -0.20, -0.10, -0.05, 0.0)
     env_h = gym.make("ArmThrow-v0", render_mode="rgb_array")
     rows = [("hand-crafted", *episode_frames(env_h, ArmHandcrafted(env_h), args.seed, times))]
-    env_l = gym.make("ArmThrow-v0", render_mode="rgb_array", **args.env_kwargs)
+    kwargs = {} if args.plain_env else train_env_kwargs("ArmThrow-v0")
+    kwargs.update(args.env_kwargs)
+    env_l = gym.make("ArmThrow-v0", render_mode="rgb_array", **kwargs)
     model = getattr(sb3, args.algo.upper()).load(args.model, device="cpu")
-    rows.append((f"{args.algo.upper()} {args.env_kwargs or ''}", *episode_frames(env_l, model, args.seed, times)))
+    rows.append((f"{args.algo.upper()} {kwargs or ''}", *episode_frames(env_l, model, args.seed, times)))
     fig = new_figure(1800, 520, dpi=100)
     for r, (name, frames, info) in enumerate(rows):
         for c, img in enumerate(frames):

@@ -10,16 +10,33 @@ arguments. rl-zoo3 reads a Python module given as its config, so from a plain in
 The repository's ``train.py`` (``agents/sb3.py``) reads the same dicts, so the tuned values have one
 home. Plain data: nothing here imports torch or Stable-Baselines3. rl-zoo3 needs the module-level
 ``hyperparams`` dicts; treat them as read-only and take copies with :func:`zoo_hyperparams`.
+
+:data:`TRAIN_ENV_KWARGS` holds the env keyword arguments that ``train.py`` trains and evaluates with by
+default (the hyperparameters were tuned with them); the envs' own defaults stay the plain setting
+(``train.py --plain-env``). For rl-zoo3 pass them with its ``--env-kwargs``.
 """
 
 from __future__ import annotations
 
 import copy
 import importlib
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import Any
 
 ALGOS = ("ppo", "sac")
 ZOO_ONLY_KEYS = ("n_envs", "n_timesteps", "policy")
+#: train.py's default env keyword arguments per env id (read-only; copies from :func:`train_env_kwargs`).
+#: ArmThrow-v0: the residual action mode around the hand-crafted computed-torque throw, with the release
+#: as a residual too (docs/arm.md, "Agents": the means and why).
+TRAIN_ENV_KWARGS: Mapping[str, Mapping[str, Any]] = MappingProxyType(
+    {"ArmThrow-v0": MappingProxyType({"action_mode": "residual"})}
+)
+
+
+def train_env_kwargs(env_id: str) -> dict[str, Any]:
+    """A copy of train.py's default env keyword arguments for ``env_id`` ({} for an env with none)."""
+    return copy.deepcopy(dict(TRAIN_ENV_KWARGS.get(env_id.split(":")[-1], {})))
 
 
 def zoo_hyperparams(algo: str, env_id: str) -> dict[str, Any]:

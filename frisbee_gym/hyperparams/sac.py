@@ -15,18 +15,21 @@ hyperparams = {
         gradient_steps=2,
         policy_kwargs=dict(net_arch=[64, 64]),
     ),
+    # Tuned with train.py's default env keyword arguments for ArmThrow-v0 (TRAIN_ENV_KWARGS: the residual
+    # action mode, docs/arm.md). Eight envs and two gradient steps per vector step: the same updates per
+    # env step as four envs and one, at half the Python loop iterations per env step.
     "ArmThrow-v0": dict(
-        n_envs=4,
+        n_envs=8,
         n_timesteps=100_000,
         policy="MlpPolicy",
-        learning_rate=3e-4,
+        learning_rate=1e-3,
         buffer_size=300_000,
         learning_starts=2_000,
         batch_size=256,
-        gamma=0.995,
+        gamma=0.99,
         tau=0.01,
         train_freq=1,
-        gradient_steps=1,
+        gradient_steps=2,
         # SB3's default entropy weight starts at 1.0: over a 104-step episode the entropy bonus then pays
         # more than the 10-point failure penalty, so the first SAC runs learned never to release. Start
         # at 0.01 (still tuned automatically towards the target entropy).
