@@ -7,7 +7,7 @@ The learned policy's env takes train.py's default keyword arguments for ArmThrow
 as ``train.py --env-kwargs`` does; ``--plain-env`` drops the defaults.
 
 Runs one seeded episode of each (the same seed) and draws the thrower with the env's own picture
-(:func:`frisbee_gym.arm.draw.arm_rgb`, through ``render()``) at common times of the acceleration phase,
+(:func:`frisbee_gym.viz.arm.arm_rgb`, through ``render()``) at common times of the acceleration phase,
 up to each throw's release: one row per throw.
 """
 
@@ -49,11 +49,11 @@ def main() -> None:
 
     import gymnasium as gym
     import stable_baselines3 as sb3
-    from frisbee_gym.envs.render import new_figure
 
     import frisbee_gym  # noqa: F401
     from agents.arm import ArmHandcrafted
     from frisbee_gym.hyperparams import train_env_kwargs
+    from frisbee_gym.viz.figure import new_figure
 
     times = (-0.30, -0.20, -0.10, -0.05, 0.0)
     env_h = gym.make("ArmThrow-v0", render_mode="rgb_array")
