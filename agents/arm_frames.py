@@ -8,7 +8,8 @@ as ``train.py --env-kwargs`` does; ``--plain-env`` drops the defaults.
 
 Runs one seeded episode of each (the same seed) and draws the thrower with the env's own picture
 (:func:`frisbee_gym.viz.arm.arm_rgb`, through ``render()``) at common times of the acceleration phase,
-up to each throw's release: one row per throw.
+up to each throw's release: one row per throw. Prints each throw's peak joint torques and their total
+variation over the episode (how much they change step to step).
 """
 
 from __future__ import annotations
@@ -21,20 +22,33 @@ import numpy as np
 
 
 def episode_frames(env: Any, policy: Any, seed: int, times: tuple[float, ...]) -> tuple[list, dict]:
-    """RGB frames of one episode at the steps nearest ``times`` (before release), and the last info."""
+    """RGB frames of one episode at the steps nearest ``times`` (before release), and the last info.
+
+    The info also gets ``torques``: the joint torques (N m) the env applied at each control step."""
     obs, _ = env.reset(seed=seed)
     base = env.unwrapped
     frames: dict[float, np.ndarray] = {}
     info: dict[str, Any] = {}
+    torques = []
     while True:
         for t in times:
             if t not in frames and base._t >= t - 1e-9:
                 frames[t] = env.render()
         a, _ = policy.predict(obs, deterministic=True)
         obs, _, term, trunc, info = env.step(a)
+        if not info.get("released"):
+            torques.append(base._act[:6] * base.torque_limits)  # what this control step applied
         if term or trunc:
             break
+    info["torques"] = np.array(torques).reshape(-1, 6)
     return [frames.get(t) for t in times], info
+
+
+def torque_summary(tau: np.ndarray) -> str:
+    """Signed peak torque per joint and the total variation (sum of |step-to-step change|), N m."""
+    peak = tau[np.argmax(np.abs(tau), axis=0), range(6)]
+    tv = np.abs(np.diff(tau, axis=0)).sum(axis=0)
+    return f"peak {np.round(peak, 1).tolist()} total variation {np.round(tv, 0).tolist()}"
 
 
 def main() -> None:
@@ -78,6 +92,8 @@ def main() -> None:
                              f"{info.get('landing_x', float('nan')):.1f} m", fontsize=8, loc="left")
     fig.tight_layout()
     fig.savefig(args.out)
+    for name, _, info in rows:  # joints: horiz. adduction, adduction, ext. rotation, elbow, pronation, wrist
+        print(f"{name}: landing {info.get('landing_x', float('nan')):.2f} m, {torque_summary(info['torques'])}")
 
 
 if __name__ == "__main__":

@@ -21,7 +21,8 @@ hyperparams = {
         policy_kwargs=dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), log_std_init=-0.5),
     ),
     # Episodes are ~75 control steps with the reward at the end, so gamma is close to 1; torques start
-    # small. n_envs and n_timesteps are the docs/arm.md runs.
+    # small. With train.py's default env keyword arguments (TRAIN_ENV_KWARGS: the residual action mode)
+    # these beat the hand-crafted throw on seeds 0-2 (docs/arm.md, "Agents").
     "ArmThrow-v0": dict(
         n_envs=8,
         n_timesteps=150_000,
