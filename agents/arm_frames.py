@@ -1,10 +1,15 @@
 """Frames of two ArmThrow-v0 throws side by side: the hand-crafted one and a trained SB3 policy.
 
-    python -m agents.arm_frames MODEL.zip OUT.png [--env-kwargs JSON] [--algo ppo|sac] [--seed 0]
+    python -m agents.arm_frames MODEL.zip OUT.png [--env-kwargs JSON] [--algo ppo|sac] [--seed 10000]
+
+The learned policy's env takes train.py's default keyword arguments for ArmThrow-v0
+(``frisbee_gym.hyperparams.TRAIN_ENV_KWARGS``, the residual action mode) with ``--env-kwargs`` on top,
+as ``train.py --env-kwargs`` does; ``--plain-env`` drops the defaults.
 
 Runs one seeded episode of each (the same seed) and draws the thrower with the env's own picture
-(:func:`frisbee_gym.arm.draw.arm_rgb`, through ``render()``) at common times of the acceleration phase,
-up to each throw's release: one row per throw.
+(:func:`frisbee_gym.viz.arm.arm_rgb`, through ``render()``) at common times of the acceleration phase,
+up to each throw's release: one row per throw. Prints each throw's peak joint torques and their total
+variation over the episode (how much they change step to step).
 """
 
 from __future__ import annotations
@@ -17,20 +22,33 @@ import numpy as np
 
 
 def episode_frames(env: Any, policy: Any, seed: int, times: tuple[float, ...]) -> tuple[list, dict]:
-    """RGB frames of one episode at the steps nearest ``times`` (before release), and the last info."""
+    """RGB frames of one episode at the steps nearest ``times`` (before release), and the last info.
+
+    The info also gets ``torques``: the joint torques (N m) the env applied at each control step."""
     obs, _ = env.reset(seed=seed)
     base = env.unwrapped
     frames: dict[float, np.ndarray] = {}
     info: dict[str, Any] = {}
+    torques = []
     while True:
         for t in times:
             if t not in frames and base._t >= t - 1e-9:
                 frames[t] = env.render()
         a, _ = policy.predict(obs, deterministic=True)
         obs, _, term, trunc, info = env.step(a)
+        if not info.get("released"):
+            torques.append(base._act[:6] * base.torque_limits)  # what this control step applied
         if term or trunc:
             break
+    info["torques"] = np.array(torques).reshape(-1, 6)
     return [frames.get(t) for t in times], info
+
+
+def torque_summary(tau: np.ndarray) -> str:
+    """Signed peak torque per joint and the total variation (sum of |step-to-step change|), N m."""
+    peak = tau[np.argmax(np.abs(tau), axis=0), range(6)]
+    tv = np.abs(np.diff(tau, axis=0)).sum(axis=0)
+    return f"peak {np.round(peak, 1).tolist()} total variation {np.round(tv, 0).tolist()}"
 
 
 def main() -> None:
@@ -40,21 +58,25 @@ def main() -> None:
     ap.add_argument("--algo", default="ppo", choices=("ppo", "sac"))
     ap.add_argument("--env-kwargs", type=json.loads, default={})
     ap.add_argument("--seed", type=int, default=10_000)
+    ap.add_argument("--plain-env", action="store_true", help="the env's own defaults, as train.py --plain-env")
     args = ap.parse_args()
 
     import gymnasium as gym
     import stable_baselines3 as sb3
-    from frisbee_gym.envs.render import new_figure
 
     import frisbee_gym  # noqa: F401
     from agents.arm import ArmHandcrafted
+    from frisbee_gym.hyperparams import train_env_kwargs
+    from frisbee_gym.viz.figure import new_figure
 
     times = (-0.30, -0.20, -0.10, -0.05, 0.0)
     env_h = gym.make("ArmThrow-v0", render_mode="rgb_array")
     rows = [("hand-crafted", *episode_frames(env_h, ArmHandcrafted(env_h), args.seed, times))]
-    env_l = gym.make("ArmThrow-v0", render_mode="rgb_array", **args.env_kwargs)
+    kwargs = {} if args.plain_env else train_env_kwargs("ArmThrow-v0")
+    kwargs.update(args.env_kwargs)
+    env_l = gym.make("ArmThrow-v0", render_mode="rgb_array", **kwargs)
     model = getattr(sb3, args.algo.upper()).load(args.model, device="cpu")
-    rows.append((f"{args.algo.upper()} {args.env_kwargs or ''}", *episode_frames(env_l, model, args.seed, times)))
+    rows.append((f"{args.algo.upper()} {kwargs or ''}", *episode_frames(env_l, model, args.seed, times)))
     fig = new_figure(1800, 520, dpi=100)
     for r, (name, frames, info) in enumerate(rows):
         for c, img in enumerate(frames):
@@ -70,6 +92,8 @@ def main() -> None:
                              f"{info.get('landing_x', float('nan')):.1f} m", fontsize=8, loc="left")
     fig.tight_layout()
     fig.savefig(args.out)
+    for name, _, info in rows:  # joints: horiz. adduction, adduction, ext. rotation, elbow, pronation, wrist
+        print(f"{name}: landing {info.get('landing_x', float('nan')):.2f} m, {torque_summary(info['torques'])}")
 
 
 if __name__ == "__main__":
