@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from frisbee_gym.physics import Flyer, release_states, simulate_batch
+from frisbee_gym.physics import Air, Flyer, release_states, simulate_batch
 
 TOL = {"method": "ark3", "rtol": 3e-3, "atol": 3e-4}
 
@@ -28,6 +28,17 @@ def test_flyer_is_bit_for_bit_simulate_batch(model):
             assert (o.landing_x, o.landing_y, o.flight_time_s) == (ref.final_state[i, 0], ref.final_state[i, 1],
                                                                    ref.flight_time_s[i])
             assert o.landing_speed_m_s == pytest.approx(ref.landing_speed_m_s[i], rel=1e-15)
+
+
+def test_unchecked_path_is_bit_for_bit_the_checked_one():
+    """``fly_state_unchecked`` (the arm env's per-step path) skips the checks, not the physics."""
+    rng = np.random.default_rng(6)
+    n = 20
+    Y = release_states(rng.uniform(5, 22, n), rng.uniform(-90, 90, n), rng.uniform(-10, 30, n),
+                       rng.uniform(-30, 30, n), rng.uniform(-10, 20, n), height=1.3)
+    f = Flyer(model="potts-crowther", air=Air(wind=(2.0, -1.0, 0.5)), **TOL)
+    for i in range(n):
+        assert f.fly_state_unchecked(np.ascontiguousarray(Y[i])) == f.fly_state(Y[i])
 
 
 def test_flyer_refuses_bad_input():

@@ -346,7 +346,7 @@ class ArmThrowEnv(gym.Env):
                 failure = f"release: release alpha {self._summ[5]:.1f} deg outside [{lo:g}, {hi:g}] deg"
         if failure is not None:
             return failure, None
-        land = self._flight.fly_state(self._y13)
+        land = self._flight.fly_state_unchecked(self._y13)  # built and checked by release_state above
         if not (land.landed and not land.failed and math.isfinite(land.landing_x) and math.isfinite(land.landing_y)):
             return "release: the flight did not land", None
         return None, land

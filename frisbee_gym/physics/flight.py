@@ -471,6 +471,7 @@ class Flyer:
     t_end: float = 30.0
     ground: bool = True
     _call: tuple = field(init=False, repr=False, compare=False)
+    _flat: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         model = _as_model(self.model)
@@ -485,6 +486,8 @@ class Flyer:
         cfg = kernels.Integration(kernels.FORM_QUAT, meth, float(self.t_end), bool(self.ground), float(self.rtol),
                                   float(self.atol), float(h_max), MAX_STEPS)
         object.__setattr__(self, "_call", (P, _kernel_model(model, P[None, :]), cfg))
+        wind0 = (float(P[_WIND]), float(P[_WIND + 1]), float(P[_WIND + 2]))
+        object.__setattr__(self, "_flat", (*wind0, P, *self._call[1], *cfg))  # kernels.fly_state_flat's tail
 
     def fly_release(self, speed: float, spin: float, pitch: float, roll: float, aoa: float, height: float = 1.0,
                     wind: Sequence[float] | None = None) -> ReleaseOutcome:
@@ -517,6 +520,18 @@ class Flyer:
         if not y[6:10].any():
             raise ValueError("the state's quaternion has zero norm")
         return self._outcome(kernels.fly_state(y, *self._wind(wind), *self._call))
+
+    def fly_state_unchecked(self, state: np.ndarray) -> ReleaseOutcome:
+        """:meth:`fly_state` in the default wind without the checks on ``state``: for callers that build
+        the state in their own compiled code (the arm env's release, once per control step when shaping),
+        where re-validating it each call costs a fifth of the flight. The same kernel call, so the same
+        landing to the last bit.
+
+        ``state`` must be a C-contiguous float64 (13,) array, finite, not below the ground and with a
+        non-zero quaternion; nothing here checks that (a bad state gives the kernel's ``failed`` or a
+        non-finite landing, never a ValueError). Use :meth:`fly_state` for anything else.
+        """
+        return self._outcome(kernels.fly_state_flat(state, *self._flat))
 
     def _wind(self, wind: Sequence[float] | None) -> tuple[float, float, float]:
         if wind is None:

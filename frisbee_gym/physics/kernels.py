@@ -1077,6 +1077,18 @@ def fly_state(y0, wind_x, wind_y, wind_z, p, km, cfg):
 
 
 @njit(cache=True)
+def fly_state_flat(y0, wind_x, wind_y, wind_z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, form, method, t_end, ground,
+                   rtol, atol, h_max, max_steps):
+    """:func:`fly_state` with the :class:`KernelModel` and :class:`Integration` fields passed one by one
+    (the same call, the same landing to the last bit): numba's dispatcher types and unboxes the two named
+    tuples in about 4.5 us a call against under 2 us for plain arrays and scalars, which matters to the
+    callers that fly once per env step (``Flyer.fly_state_unchecked``)."""
+    km = KernelModel(kind, t1x, t1c, n1, t2x, t2y, t2c)
+    cfg = Integration(form, method, t_end, ground, rtol, atol, h_max, max_steps)
+    return fly_state(y0, wind_x, wind_y, wind_z, p, km, cfg)
+
+
+@njit(cache=True)
 def fly_release(speed, spin, pitch, roll, aoa, height, wind_x, wind_y, wind_z, p, km, cfg):
     """One release (:func:`~frisbee_gym.physics.frames.release_state_into`, angles in degrees) flown in a
     uniform wind with :func:`fly_state`; the same return."""
