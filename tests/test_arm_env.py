@@ -143,3 +143,29 @@ def test_release_alpha_range_guard():
             assert "reward_distance" not in info or info["reward_distance"] == 0.0
     with pytest.raises(ValueError, match="release_alpha_range_deg"):
         ArmThrowEnv(release_alpha_range_deg=(30.0, -10.0))
+
+
+def test_start_state_is_the_reference_plus_numpys_uniform_draws():
+    """reset draws q then u as ``np_random.uniform(-noise, noise, 6)`` would, to the last bit (the draws are
+    one call for speed; the seeds must keep giving the episodes they gave)."""
+    env = ArmThrowEnv()
+    ref = env.reference(env.t0)
+    for seed in range(50):
+        env.reset(seed=seed)
+        g = np.random.Generator(np.random.PCG64(seed))  # gymnasium.utils.seeding.np_random(seed)
+        q = ref[:, 0] + g.uniform(-env.start_noise, env.start_noise, 6)
+        u = ref[:, 1] + g.uniform(-env.start_rate_noise, env.start_rate_noise, 6)
+        assert np.array_equal(env._y, np.concatenate([q, u, [0.0]]))
+
+
+def test_release_observation_is_the_released_state():
+    """A release step returns the observation of the (unchanged) state it released from."""
+    env = ArmThrowEnv(observe_potential=True)
+    rng = np.random.default_rng(2)
+    for n_control in (0, 1, 5):
+        env.reset(seed=n_control)
+        for _ in range(n_control):
+            env.step(np.append(rng.uniform(-0.2, 0.2, 6), -1.0).astype(np.float32))
+        obs, _, term, _, info = env.step(np.array([0, 0, 0, 0, 0, 0, 1.0], np.float32))
+        assert term and info["released"]
+        assert np.array_equal(obs, env._obs())  # recomputed from the state

@@ -292,7 +292,11 @@ class ArmThrowEnv(gym.Env):
         self._flight = Flyer(model=model, t_end=self.flight_t_end, **FLIGHT_INTEGRATOR)
         self._y13 = np.empty(13)
         self._summ = np.empty(N_SUMMARY)
-        self._ref0 = self.reference(self.t0)
+        ref0 = self.reference(self.t0)
+        # the start state's draws (reset): the reference angles and rates, and the noise's low end and width
+        half = np.repeat([self.start_noise, self.start_rate_noise], 6)
+        self._start_mid = np.concatenate([ref0[:, 0], ref0[:, 1]])
+        self._start_low, self._start_span = -half, half - (-half)
         self._reward_keys = self.reward_keys()
         self._parts0 = dict.fromkeys(self._reward_keys, 0.0)
         # the jitted step writes the first N_OBS entries; the potential (if observed) is the last
@@ -375,12 +379,13 @@ class ArmThrowEnv(gym.Env):
     # --- gym API ---------------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
-        ref = self._ref0
-        q = ref[:, 0] + self.np_random.uniform(-self.start_noise, self.start_noise, 6)
-        u = ref[:, 1] + self.np_random.uniform(-self.start_rate_noise, self.start_rate_noise, 6)
+        # q = q_ref + uniform(-start_noise, start_noise, 6), then u likewise: the same 12 draws, in order, as
+        # one call, and numpy's uniform arithmetic (low + (high - low) * U), written into the state in place
+        y = self._y
+        y[:12] = self._start_mid + (self._start_low + self._start_span * self.np_random.random(12))
+        y[12] = 0.0
         if self.reward_mode == "target":
             self._target = self._targets.draw(self.np_random)
-        self._y = np.concatenate([q, u, [0.0]])
         self._t = self.t0
         self._steps = 0
         self._cached = None
@@ -480,7 +485,9 @@ class ArmThrowEnv(gym.Env):
         if self._need_phi:
             self._phi = 0.0
             info["potential"] = 0.0
-        obs = self._obs()
+        # a release leaves the arm's state as it was: the observation buffer already holds it (written by
+        # the last control step's jitted call or by reset), only the potential entry changes
+        obs = self._finish_obs()
         reward = 0.0
         for v in parts.values():
             reward += v
