@@ -17,6 +17,7 @@ OPTIONS = [
     dict(shaping=True),
     dict(shaping=True, observe_potential=True, reward="target"),
     dict(action_mode="residual", observe_potential=True),
+    dict(action_mode="residual", torque_rate_weight=0.25),
 ]
 
 
@@ -121,3 +122,20 @@ def test_residual_mode_with_zero_residual_is_the_handcrafted_throw():
     # the policy reads the float32 observation, the env its float64 state: equal to float32 rounding
     assert info_r["landing_x"] == pytest.approx(info_h["landing_x"], abs=1e-5)
     assert info_r["release_spin"] == pytest.approx(info_h["release_spin"], abs=1e-5)
+
+
+def test_torque_rate_penalty_is_the_total_variation_of_the_applied_fractions():
+    """Off by default; on, each control step pays -w sum |f - f_prev| of the torque fractions it applies
+    (clipped, NaN -> 0), nothing at the first step and nothing for the release step."""
+    assert "reward_torque_rate" not in ArmThrowEnv().reward_keys()
+    w = 0.3
+    acts = np.array([[0.2, -0.1, 0.0, 0.5, 0.0, 0.0, -1.0],
+                     [0.4, -0.1, 2.0, 0.5, np.nan, -0.3, -1.0],
+                     [0.4, -0.1, 2.0, 0.5, np.nan, -0.3, -1.0],
+                     [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]])
+    _, rewards, infos = _run(ArmThrowEnv(torque_rate_weight=w), acts, seed=1)
+    rates = [info["reward_torque_rate"] for info in infos[1:]]
+    assert rates[0] == 0.0 and rates[2] == 0.0 and rates[3] == 0.0  # first step, no change, release
+    assert rates[1] == pytest.approx(-w * (0.2 + 0.0 + 1.0 + 0.0 + 0.0 + 0.3), abs=1e-12)
+    plain = _run(ArmThrowEnv(), acts, seed=1)[1]
+    assert sum(rewards) == pytest.approx(sum(plain) + sum(rates), abs=1e-12)

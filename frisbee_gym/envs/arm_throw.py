@@ -124,6 +124,10 @@ class ArmThrowEnv(gym.Env):
     an episode's shaped return is its plain return minus ``Phi(s_0)``, and the optimal policies are
     unchanged (for an agent discounting with gamma, set ``shaping_gamma = gamma``).
     ``info["potential"]`` holds Phi of the state reached when shaping or ``observe_potential`` is on.
+    ``torque_rate_weight > 0`` (off by default) adds ``reward_torque_rate = -torque_rate_weight *
+    sum_i |f_i - f_i'|`` per control step, f the six applied torque fractions (torque / limit, after the
+    residual law in residual mode) and f' the previous control step's (0 at the first step): a penalty on
+    the torques' total variation, against the step-to-step switching a deterministic SAC policy learns.
 
     ## Starting State
     The torso profile is fixed. The joint angles and rates start at the hand-crafted reference throw's
@@ -144,7 +148,7 @@ class ArmThrowEnv(gym.Env):
     target_y_range=(-8, 8), miss_weight=1.0, hit_radius=2.0, hit_bonus=10.0, model="potts-crowther",
     flight_t_end=15.0, release_alpha_range_deg=None, arm_model="measured-release", shaping=False,
     shaping_gamma=1.0, observe_potential=False, action_mode="torque", residual_fraction=0.25,
-    residual_release_bias=0.9)``.
+    residual_release_bias=0.9, torque_rate_weight=0.0)``.
     ``release_alpha_range_deg`` = (low, high), e.g. (-10, 30), the P&C tables' measured range: a release
     outside it fails instead of flying. Off by default; raw-torque agents trained without it release at
     -27 to -63 deg, where the tables are held at their end values (CD = 0.15 below -10 deg), see docs/arm.md.
@@ -198,6 +202,7 @@ class ArmThrowEnv(gym.Env):
         action_mode: str = "torque",
         residual_fraction: float = 0.25,
         residual_release_bias: float = 0.9,
+        torque_rate_weight: float = 0.0,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
@@ -226,7 +231,8 @@ class ArmThrowEnv(gym.Env):
                         ("limit_weight", limit_weight), ("fail_penalty", fail_penalty),
                         ("hyperextension_deg", hyperextension_deg),
                         ("range_tolerance_deg", range_tolerance_deg), ("miss_weight", miss_weight),
-                        ("hit_radius", hit_radius), ("hit_bonus", hit_bonus), ("flight_t_end", flight_t_end)):
+                        ("hit_radius", hit_radius), ("hit_bonus", hit_bonus), ("flight_t_end", flight_t_end),
+                        ("torque_rate_weight", torque_rate_weight)):
             if not math.isfinite(float(v)) or float(v) < 0:
                 raise ValueError(f"{name} must be finite and >= 0, got {v!r}")
         self.render_mode = render_mode
@@ -249,6 +255,7 @@ class ArmThrowEnv(gym.Env):
         self.hit_radius = float(hit_radius)
         self.hit_bonus = float(hit_bonus)
         self.effort_weight = float(effort_weight)
+        self.torque_rate_weight = float(torque_rate_weight)
         self.limit_weight = float(limit_weight)
         self.fail_penalty = float(fail_penalty)
         self.hyperextension = float(hyperextension_deg) * DEG
@@ -307,6 +314,7 @@ class ArmThrowEnv(gym.Env):
         self._cached: tuple[int, str | None, ReleaseOutcome | None] | None = None  # (step, failure, landing) of Phi
         self._law = ComputedTorque(reference=self.reference, torso=self.torso, dp=self._dp, dt=self.dt)
         self._act = np.zeros(7)
+        self._frac_prev = np.zeros(6)  # the previous control step's applied torque fractions (torque_rate_weight)
         self._par = self._pack()
 
     def _pack(self) -> np.ndarray:
@@ -401,7 +409,8 @@ class ArmThrowEnv(gym.Env):
     def reward_keys(self) -> tuple[str, ...]:
         flight = ("reward_miss", "reward_hit") if self.reward_mode == "target" else ("reward_distance",)
         shaping = ("reward_shaping",) if self.shaping else ()
-        return ("reward_effort", "reward_limits", *flight, "reward_fail", *shaping)
+        rate = ("reward_torque_rate",) if self.torque_rate_weight > 0.0 else ()
+        return ("reward_effort", "reward_limits", *rate, *flight, "reward_fail", *shaping)
 
     def _actuation(self, a: np.ndarray) -> None:
         """The torque fractions of this step into ``_act``: the action, or in residual mode the hand-crafted
@@ -414,6 +423,15 @@ class ArmThrowEnv(gym.Env):
                 x = act[i] if act[i] == act[i] else 0.0  # NaN -> no residual
                 x = min(max(x, -1.0), 1.0)
                 act[i] = min(max(tau[i] / self.torque_limits[i] + self.residual_fraction * x, -1.0), 1.0)
+
+    def _torque_rate_term(self, first: bool) -> float:
+        """``-torque_rate_weight * sum |f - f_prev|`` over the six applied torque fractions (clipped, NaN ->
+        0, as the step applies them) against the previous control step's; 0 at an episode's first step."""
+        f = np.clip(self._act[:6], -1.0, 1.0)
+        f[np.isnan(f)] = 0.0
+        r = 0.0 if first else -self.torque_rate_weight * float(np.abs(f - self._frac_prev).sum())
+        self._frac_prev[:] = f
+        return r
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
         a = np.asarray(action, dtype=float)
@@ -439,6 +457,8 @@ class ArmThrowEnv(gym.Env):
         parts = self._parts0.copy()
         parts["reward_effort"] = r_effort
         parts["reward_limits"] = r_limits
+        if self.torque_rate_weight > 0.0:
+            parts["reward_torque_rate"] = self._torque_rate_term(first=self._steps == 1)
         if code != FAIL_NONE:
             parts["reward_fail"] = -self.fail_penalty
             info: dict[str, Any] = {"failure": _FAILURES[code]}
