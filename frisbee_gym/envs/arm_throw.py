@@ -166,7 +166,8 @@ class ArmThrowEnv(gym.Env):
     * v0: initial version. Since the measured-release model the default ``arm_model`` is ``"measured-release"`` (the
       ``torso_speed``, ``ij_height`` and ``stance_deg`` arguments moved into :class:`ArmModel`; the first
       model is ``arm_model="rigid-grip"``), with target scaling on the configured ranges, ``info["hit"]``,
-      shaping, the observed potential and the residual action mode added.
+      shaping, the observed potential, the residual action mode and the (off by default)
+      ``torque_rate_weight`` added.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
