@@ -127,3 +127,33 @@ def test_bounds_keep_an_undetermined_coefficient_physical():
     lo, hi = COEFF_BOUNDS["CNr"]
     assert lo <= res.coefficients["CNr"] <= hi
     assert abs(res.rms_m / (math.sqrt(3) * 0.002) - 1) < 0.15
+
+
+def test_vz_release_prior_acts_on_the_public_vertical_speed():
+    """``--prior-release vz=MEAN:STD`` is on the public vertical release speed (up > 0, the thesis's
+    -vz): a prior far narrower than the data's own information pulls the fitted release onto its mean,
+    with the right sign, on each flight."""
+    from frisbee_gym.identify.priors import Priors
+
+    data, truth = make_flights(THESIS_LIKE[:2], noise_m=0.002, seed=5, rate_hz=50, t_max=1.0)
+    s0 = public_to_thesis(truth.initial)
+    vz_true = truth.initial[:, 5]
+    target = float(np.mean(vz_true)) + 0.5
+    res = fit_flights(data, "hummel-long", fit=(), initial_thesis=s0, priors=Priors(release={"vz": (target, 1e-4)}))
+    np.testing.assert_allclose(-res.initial_thesis[:, 5], target, atol=0.01)
+
+
+def test_a_release_on_its_bound_keeps_the_bound():
+    """A staged fit's release that ends on a bound (a wobble rate held at 30 rad/s) starts the next stage
+    on it: the bound stays (zero room on that side), it does not open as for a start outside."""
+    from frisbee_gym.identify.fit import IC_BOUNDS, IC_FREE
+
+    data, truth = make_flights(THESIS_LIKE[:1], noise_m=0.002, seed=5, rate_hz=50, t_max=1.0)
+    s0 = public_to_thesis(truth.initial)
+    s0[0, 9] = IC_BOUNDS[9][1]  # thetad on its upper bound
+    s0[0, 8] = IC_BOUNDS[8][1] + 5.0  # phid outside its upper bound: that side stays open
+    prob = Problem(data, "hummel-long", fit=(), initial_thesis=s0)
+    lo, hi = prob.u_bounds()
+    free = list(np.nonzero(IC_FREE)[0])
+    assert hi[free.index(9)] == 0.0 and np.isfinite(lo[free.index(9)])
+    assert hi[free.index(8)] == np.inf

@@ -83,9 +83,11 @@ def test_magnus_side_force_found_alone(seed):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="since the physical bounds and the active-set solve (identify's real-data "
-                   "work) the generic residual's 1/v drag comes back to 3.5 % rms of the truth, not the 3 % this "
-                   "test asks (measured 0.0352 at the end of that work); to be traced, not loosened")
+@pytest.mark.xfail(strict=False, reason="known failure since the physical bounds: the loop adds wind (a false "
+                   "(-0.27, 0.37, -0.08) m/s, wy at 10 std) and then spin_lift, whose CD_S S term is a 1/v drag at "
+                   "near-constant spin, instead of the generic residual; the rms is at the noise, but the drag "
+                   "along the trajectory is 3.5-3.7 % rms (8-10 % at worst) off the truth, not 3 % (6 %). "
+                   "Traced (2026-12-16), not loosened: the selection's preference is the open problem")
 def test_effect_outside_the_library_found_by_the_generic_residual(tmp_path):
     """A drag growing as 1/v (a Reynolds-number effect): no named effect has it. Over 9-14 m/s the terms
     v_ref/v and (v_ref/v)^2 (and CDo) are nearly collinear, so the check is physical, not on the name

@@ -50,8 +50,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--disc", help="the disc: mass=KG,diameter=M (or area=M2),Ia=KGM2,Id=KGM2 (default: Ultrastar)")
     p.add_argument("--prior", help="Gaussian priors on the 10 coefficients: PRESET[:WIDTH], std = WIDTH x "
                    "max(|value|, typical), width 1 by default; the fit is then a MAP estimate")
-    p.add_argument("--prior-release", help="priors on every flight's release: height=MEAN:STD (m), spin=MEAN:STD "
-                   "(rad/s)")
+    p.add_argument("--prior-release", help="priors on every flight's release, comma-separated KEY=MEAN:STD: "
+                   "height (m), vz (vertical release speed, m/s, up > 0), spin (rad/s, clockwise from above > 0), "
+                   "wobble (rad/s)")
     p.add_argument("--holdout", help="CSV of held-out flights: predicted from their first --holdout-window s")
     p.add_argument("--holdout-window", type=float, default=1.5, help="s of each held-out flight used to fit "
                    "its initial conditions (default 1.5)")

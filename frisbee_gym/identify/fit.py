@@ -310,10 +310,11 @@ class Problem:
             if j not in free:
                 continue
             k = self.n_global + np.arange(self.n_flights) * self.n_ic + free.index(j)
-            # a start outside (or on) a bound keeps that side open rather than making the start infeasible
+            # a start outside a bound keeps that side open rather than making the start infeasible; a start
+            # on it (a previous stage's solution held there) keeps the bound
             s0 = self.s0[:, j]
-            lo[k] = np.where(s0 > a, (a - s0) / IC_TYPICAL[j], -np.inf)
-            hi[k] = np.where(s0 < b, (b - s0) / IC_TYPICAL[j], np.inf)
+            lo[k] = np.where(s0 >= a, (a - s0) / IC_TYPICAL[j], -np.inf)
+            hi[k] = np.where(s0 <= b, (b - s0) / IC_TYPICAL[j], np.inf)
         return lo, hi
 
     def jacobian(self, u: np.ndarray, extra_cols: tuple[int, ...] = (), extra_typ: tuple[float, ...] = (),
@@ -538,8 +539,8 @@ def _solve(prob: Problem, sigma: float, max_nfev: int, chi2_tol: float, bar, rob
     message = str(sol.message)
     held = np.zeros(prob.n_u, dtype=bool)
     u_lm = u
-    for _ in range(3):
-        out = (u < lo) | (u > hi)
+    while True:  # each round holds at least one more parameter, so at most n_u rounds
+        out = ((u < lo) | (u > hi)) & ~held
         if not np.any(out):
             break
         # Levenberg-Marquardt (unbounded, the fast path) left the physical bounds: hold the parameters
@@ -549,6 +550,8 @@ def _solve(prob: Problem, sigma: float, max_nfev: int, chi2_tol: float, bar, rob
         held |= out
         u = np.clip(u, lo, hi)
         free = ~held
+        if not np.any(free):
+            break
         base_u = u.copy()
 
         def full(v, base_u=base_u, free=free):
@@ -562,6 +565,7 @@ def _solve(prob: Problem, sigma: float, max_nfev: int, chi2_tol: float, bar, rob
         u, nfev = full(sol.x), nfev + sol.nfev
         success = sol.status > 0
         message = str(sol.message)
+    u = np.clip(u, lo, hi)  # the held parameters sit on their bounds; nothing leaves them
     if np.any(held):
         # the active set can hold a parameter that a later step would bring back inside (in a
         # continuation's short horizons it held the real drives' fit 15 x above its minimum), so the

@@ -9,9 +9,10 @@ well below 1 the data decide.
 
 * Coefficient priors: ``--prior hummel-long`` (each of the 10 coefficients centred on the preset's
   value with std = width x max(|value|, typical magnitude), width 1 unless ``--prior NAME:WIDTH``).
-* Release priors, the same for every flight: ``--prior-release height=1.5:0.2,spin=130:30,wobble=0:5``,
-  keys :data:`RELEASE_KEYS` (public frame: height above the ground in m, spin in rad/s clockwise from
-  above > 0, wobble = both thesis attitude rates phid and thetad in rad/s), each ``mean:std``.
+* Release priors, the same for every flight: ``--prior-release height=1.5:0.2,vz=6:3,spin=130:30,wobble=0:5``,
+  keys :data:`RELEASE_KEYS` (public frame: height above the ground in m, vz the vertical release speed in
+  m/s (up > 0), spin in rad/s clockwise from above > 0, wobble = both thesis attitude rates phid and
+  thetad in rad/s), each ``mean:std``.
 """
 
 from __future__ import annotations
@@ -22,10 +23,12 @@ from dataclasses import dataclass, field
 from frisbee_gym.physics import Disc, get_model
 
 #: Release-prior keys -> ((thesis 12-state index, sign from the public value), ...): height = -z_thesis,
-#: spin = gammad (the thesis's spin rate; > 0 clockwise seen from above), wobble = phid and thetad (the
-#: nutation a 30 Hz video cannot resolve: at twice the spin it aliases).
-RELEASE_KEYS: dict[str, tuple[tuple[int, float], ...]] = {"height": ((2, -1.0),), "spin": ((10, 1.0),),
-                                                          "wobble": ((8, 1.0), (9, 1.0))}
+#: vz = -vz_thesis (the release's vertical speed, up > 0: a top view does not see it, and in a short
+#: window it trades against the height and the lift), spin = gammad (the thesis's spin rate; > 0
+#: clockwise seen from above), wobble = phid and thetad (the nutation a 30 Hz video cannot resolve: at
+#: twice the spin it aliases).
+RELEASE_KEYS: dict[str, tuple[tuple[int, float], ...]] = {"height": ((2, -1.0),), "vz": ((5, -1.0),),
+                                                          "spin": ((10, 1.0),), "wobble": ((8, 1.0), (9, 1.0))}
 DISC_KEYS = ("mass", "diameter", "area", "Ia", "Id")
 
 
