@@ -42,8 +42,9 @@ def test_control_set_adds_nothing():
 
 @pytest.mark.slow
 @pytest.mark.xfail(np.lib.NumpyVersion(np.__version__) >= "2.0.0", strict=False,
-                   reason="fails on the plain install's numpy 2.4.6 (CI's second venv) since the bounds and "
-                   "active-set work, passes on numpy 1.26: the fit's path differs between the two; to be traced")
+                   reason="known failure on numpy 2.4.6 (CI's plain-install venv), passes on numpy 1.26: there the "
+                   "loop adds the generic residual first, not wind (2026-12-16, final code); the fit's path differs "
+                   "with round-off between the two, the choice between near-equal candidates is fragile")
 def test_wind_found_and_recovered():
     wind = (2.0, -1.5, 0.0)
     data, _ = _data(12, wind=wind)
@@ -83,12 +84,6 @@ def test_magnus_side_force_found_alone(seed):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="fragile: passes on numpy 1.26 since the release bounds hold, failed "
-                   "before and on numpy 2.4 (2026-12-16), where the loop adds wind (a false "
-                   "(-0.27, 0.37, -0.08) m/s, wy at 10 std) and then spin_lift, whose CD_S S term is a 1/v drag at "
-                   "near-constant spin, instead of the generic residual; the rms is at the noise, but the drag "
-                   "along the trajectory is 3.5-3.7 % rms (8-10 % at worst) off the truth, not 3 % (6 %). "
-                   "Traced (2026-12-16), not loosened: the selection's preference is the open problem")
 def test_effect_outside_the_library_found_by_the_generic_residual(tmp_path):
     """A drag growing as 1/v (a Reynolds-number effect): no named effect has it. Over 9-14 m/s the terms
     v_ref/v and (v_ref/v)^2 (and CDo) are nearly collinear, so the check is physical, not on the name
@@ -165,9 +160,6 @@ def _top(seed, **kw):
 
 
 @pytest.mark.slow  # 626 s at a load average of 7 on 2 cores (the top view's fits crawl): see the report
-@pytest.mark.xfail(np.lib.NumpyVersion(np.__version__) >= "2.0.0", strict=False,
-                   reason="not yet verified on numpy 2: the wind test's fit takes another path there (CI's "
-                   "plain-install venv); passes on numpy 1.26")
 def test_top_view_control_adds_nothing():
     """Partial data must not create false effects: on a top view of a control set nothing is added,
     the rms is the horizontal noise, and before = after (the best declared fit is both)."""
