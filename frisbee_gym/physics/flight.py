@@ -486,7 +486,7 @@ class Flyer:
         cfg = kernels.Integration(kernels.FORM_QUAT, meth, float(self.t_end), bool(self.ground), float(self.rtol),
                                   float(self.atol), float(h_max), MAX_STEPS)
         object.__setattr__(self, "_call", (P, _kernel_model(model, P[None, :]), cfg))
-        wind0 = (float(P[_WIND]), float(P[_WIND + 1]), float(P[_WIND + 2]))
+        wind0 = tuple(float(w) for w in self._wind(None))  # the default wind, as fly_state gets it
         object.__setattr__(self, "_flat", (*wind0, P, *self._call[1], *cfg))  # kernels.fly_state_flat's tail
 
     def fly_release(self, speed: float, spin: float, pitch: float, roll: float, aoa: float, height: float = 1.0,
