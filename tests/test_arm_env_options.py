@@ -85,18 +85,20 @@ def test_target_mode_reports_hits():
 
 @pytest.mark.parametrize("reward", ["distance", "target"])
 def test_shaping_telescopes_to_the_plain_return(reward):
-    """Ng et al. (1999) with gamma = 1: shaped return = plain return - Phi(s_0), on the same episode;
-    the release step's shaping cancels its own flight reward (Phi(s) is that very release's value)."""
+    """Ng et al. (1999) with gamma = 1: shaped return = plain return - Phi(s_0), on the same episode, and
+    Phi(s_0) = 0 (observed or not); the release step's shaping cancels its own flight reward (Phi(s) is
+    that very release's value)."""
     acts = np.random.default_rng(4).uniform(-0.1, 0.1, (30, 7))
     acts[:, 6] = -1.0
     acts[20, 6] = 1.0
     plain = _run(ArmThrowEnv(reward=reward), acts, seed=5)
-    for observe in (False, True):  # Phi(s_0) is 0 unless observed
+    for observe in (False, True):
         shaped = _run(ArmThrowEnv(reward=reward, shaping=True, observe_potential=observe), acts, seed=5)
         assert len(shaped[1]) == 21 and shaped[2][-1]["released"] and "failure" not in shaped[2][-1]
-        phi0 = shaped[2][0]["potential"]
-        assert (phi0 == 0.0) != observe
-        assert sum(shaped[1]) == pytest.approx(sum(plain[1]) - phi0, abs=1e-9)
+        assert shaped[2][0]["potential"] == 0.0
+        if observe:
+            assert shaped[0][0][-1] == 0.0  # the reset observation's potential entry
+        assert sum(shaped[1]) == pytest.approx(sum(plain[1]), abs=1e-9)
     last = shaped[2][-1]
     flight = sum(v for k, v in last.items() if k in ("reward_distance", "reward_miss", "reward_hit"))
     assert flight + last["reward_shaping"] == pytest.approx(0.0, abs=1e-12)

@@ -102,7 +102,7 @@ class ArmThrowEnv(gym.Env):
     | 22-24 | hand (= disc) angular velocity, N axes | rad/s |
     | 25 | disc spin, rate about the disc axis, positive clockwise from above | rad/s |
     | 26-27 | target x, y mapped to [-1, 1] on ``target_x_range``, ``target_y_range`` (target mode), else 0 | - |
-    | 28 | ``observe_potential`` only: the potential (the reward a release now would pay) / 10 | m / 10 |
+    | 28 | ``observe_potential`` only: the potential Phi / 10 (the reward a release now would pay; 0 at reset) | m / 10 |
 
     ## Rewards
     Per step: ``reward_effort = -effort_weight * dt * sum(a[0:6]^2)`` and
@@ -118,11 +118,12 @@ class ArmThrowEnv(gym.Env):
     ``shaping=True`` adds potential-based shaping (Ng, Harada & Russell 1999):
     ``reward_shaping = shaping_gamma * Phi(s') - Phi(s)`` with ``Phi(s)`` = the reward a release from s
     would pay (landing x, or the miss and hit terms; ``-fail_penalty`` for a failing release: one flight
-    per control step) and ``Phi = 0`` at the end of the episode and, unless ``observe_potential``, at the
-    start state (t = t0; a potential may depend on time, and this saves a flight per episode). The
-    release step's shaping, ``-Phi(s)``, cancels its own reward exactly, so with ``shaping_gamma = 1``
-    an episode's shaped return is its plain return minus ``Phi(s_0)``, and the optimal policies are
-    unchanged (for an agent discounting with gamma, set ``shaping_gamma = gamma``).
+    per control step) and ``Phi = 0`` at the end of the episode and at the start state (t = t0: a
+    potential may be any function of the state, time included, and this one definition, the same with or
+    without ``observe_potential``, saves a flight per episode). The release step's shaping, ``-Phi(s)``,
+    cancels its own reward exactly, so with ``shaping_gamma = 1`` an episode's shaped return is its plain
+    return (``Phi(s_0) = 0``), and the optimal policies are unchanged (for an agent discounting with
+    gamma, set ``shaping_gamma = gamma``).
     ``info["potential"]`` holds Phi of the state reached when shaping or ``observe_potential`` is on.
     ``torque_rate_weight > 0`` (off by default) adds ``reward_torque_rate = -torque_rate_weight *
     sum_i |f_i - f_i'|`` per control step, f the six applied torque fractions (torque / limit, after the
@@ -399,9 +400,9 @@ class ArmThrowEnv(gym.Env):
         self._steps = 0
         self._cached = None
         self._par[P_TAIL:P_TAIL + 2] = self._obs_tail()
-        # Phi of the start state: 0 unless observed (a potential may be any function of the state, time
-        # included: Ng et al. 1999), which saves the shaped env one flight per episode
-        self._phi = self.potential() if self.observe_potential else 0.0
+        # Phi of the start state (t = t0) is 0 by definition (a potential may be any function of the state,
+        # time included: Ng et al. 1999), observed or not, which saves one flight per episode
+        self._phi = 0.0
         info: dict[str, Any] = {"t": self._t}
         if self._need_phi:
             info["potential"] = self._phi
