@@ -7,7 +7,8 @@ bounds, releases inside theirs) and reaches a stated multiple of the data's own 
 held out is predicted from the other throw's fit and its own first 1.5 s, to a stated landing
 error. The release priors are the authors' height (1.5 m, +-0.3 m) and a spin near theirs
 (130 +- 30 rad/s). Each fit here takes 1-3 minutes, so the held-out check runs one direction
-(throw6 predicted from throw1); docs/identify.md gives both.
+(throw1 predicted from throw6, the direction that round-off does not decide); docs/identify.md gives
+both.
 """
 
 from __future__ import annotations
@@ -26,14 +27,16 @@ from frisbee_gym.identify.priors import parse_disc, parse_priors
 REAL = Path(__file__).parent / "data" / "shotshaper_throws.csv"
 DISC = parse_disc("mass=0.175,diameter=0.211,Ia=1.306e-3,Id=6.57e-4")
 PRIORS = parse_priors(None, "height=1.5:0.3,spin=130:30")
-#: measured (2026-12-16, final code): 79.8 mm horizontal rms against a noise of sqrt(2) x 19.9 mm =
-#: 28.2 mm, a factor 2.8 (a smooth spline with a knot per second reaches 38-39 mm on these tracks)
-RMS_FACTOR = 3.5
-#: the landing error of throw6 predicted from throw1 (docs/identify.md, real data)
-#: measured 18.2 m on numpy 1.26 (lands at (105.5, 19.5) m against (87.4, 17.6) m) and 51.2 m on numpy 2.4
-#: (at (41.3, -4.7) m: the disc dives): round-off decides between a float and a dive, because the top
-#: view leaves the held throw's vertical release free. The bound states that spread, not a skill.
-LANDING_ERROR_M = {"throw6": 60.0}
+#: measured (2026-12-16, continuation in steps of 1.25): 60.3 mm horizontal rms on numpy 1.26 and
+#: 59.7 mm on numpy 2.4.6 against a noise of sqrt(2) x 19.9 mm = 28.2 mm, a factor 2.1 (63.0 mm when the
+#: steps stop at 0.8 of the flight; a smooth spline with a knot per second reaches 38-39 mm on these tracks)
+RMS_FACTOR = 2.5
+#: the landing error of throw1 predicted from throw6 (docs/identify.md, real data): measured 23.3 m on
+#: numpy 1.26 and 23.4 m on numpy 2.4.6 (lands at (69.4, -15.8) m against (89.8, -4.5) m, 4.2 s against
+#: 5.7 s in the air). The other direction is not reproducible: throw6 from throw1 lands 7.5 m off on numpy
+#: 1.26 and 68.9 m off on 2.4.6 (a dive after 1.0 s), because the one-throw fit of throw1 picks its
+#: unseen vertical release by round-off (1.5 m climbing at 11.6 m/s against 2.4 m sinking at 2.9 m/s).
+LANDING_ERROR_M = {"throw1": 30.0}
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +67,7 @@ def test_joint_fit_is_physical_and_near_the_noise(throws):
 
 
 @pytest.mark.slow
-def test_a_held_out_throw_is_predicted_from_the_other(throws, fit_on="throw1", held="throw6"):
+def test_a_held_out_throw_is_predicted_from_the_other(throws, fit_on="throw6", held="throw1"):
     """Fit one throw (coefficients and its release), hold the model, fit only the other throw's
     release on its first 1.5 s, predict its remaining 4.5 s and its landing. Both fits stay inside
     the bounds (the one-throw fit's wobble rate once left them: 74.7 rad/s). The window is fitted at
@@ -77,5 +80,5 @@ def test_a_held_out_throw_is_predicted_from_the_other(throws, fit_on="throw1", h
     _physical(res)
     pred = predict_flight(res, FlightSet(flights=(pick[held][0],)), "hummel-long", window_s=1.5, sigma=sigma,
                           disc=DISC, priors=PRIORS, spin_guess=130)[0]
-    assert pred["window_rms_m"] < 1.5 * math.sqrt(2) * sigma, pred  # measured 34.0 mm against 28.2 mm
+    assert pred["window_rms_m"] < 1.5 * math.sqrt(2) * sigma, pred  # measured 33.9 mm against 28.2 mm
     assert pred["landing_error_m"] < LANDING_ERROR_M[held], pred

@@ -102,7 +102,7 @@ class ArmThrowEnv(gym.Env):
     | 22-24 | hand (= disc) angular velocity, N axes | rad/s |
     | 25 | disc spin, rate about the disc axis, positive clockwise from above | rad/s |
     | 26-27 | target x, y mapped to [-1, 1] on ``target_x_range``, ``target_y_range`` (target mode), else 0 | - |
-    | 28 | ``observe_potential`` only: the potential Phi / 10 (the reward a release now would pay; 0 at reset) | m / 10 |
+    | 28 | ``observe_potential`` only: Phi / 10 (the reward a release now would pay; 0 at reset) | m / 10 |
 
     ## Rewards
     Per step: ``reward_effort = -effort_weight * dt * sum(a[0:6]^2)`` and

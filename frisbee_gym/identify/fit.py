@@ -399,8 +399,9 @@ def fit_flights(data: FlightSet, model="hummel-long", *, fit: tuple[str, ...] | 
             (:func:`horizons`: 0.5 s, 1 s, all) so that a poor guess of attitude and spin does not trap
             the fit. Flights longer than 3.3 s (horizons of 2 s and more) continue instead: the initial
             conditions alone up to 1 s, then everything (coefficients, effects) on each longer horizon
-            from the shorter one's solution, then all. On the two shotshaper drives (6 s) that took
-            55 s to 79 mm against 415 s to 126 mm for the initial conditions alone up to all.
+            from the shorter one's solution, then all. On the two shotshaper drives (6 s), with
+            horizons growing by 1.25, that takes 70-80 s to 60 mm (at a load of two fits), against 57 s
+            to 79.8 mm when they doubled and 415 s to 126 mm for the initial conditions alone up to all.
         effect_start: starting values of effect parameters, ``{effect: {param: value}}``.
         noise_m: per-axis noise for the robust loss scale; default from the data (:func:`.data.noise_sigma`).
         fit_ic: estimate the initial conditions too (default True).
@@ -479,17 +480,23 @@ def fit_flights(data: FlightSet, model="hummel-long", *, fit: tuple[str, ...] | 
 
 
 def horizons(data: FlightSet, horizon: float | None = None) -> tuple[float | None, ...]:
-    """The growing time horizons of the staged start: 0.5 s, 1 s, then doubling while below 0.6 x
-    the longest flight (2 s, 4 s for 6 s drives; none for flights up to 3.3 s), then the whole flight
-    (or ``horizon``)."""
+    """The growing time horizons of the staged start: 0.5 s, 1 s, then, for flights longer than 3.3 s,
+    from 2 s up by a factor of 1.25 while below 0.95 x the longest flight (2, 2.5, 3.1, 3.9, 4.9 s for
+    the 6 s drives), then the whole flight (or ``horizon``).
+
+    The fine steps matter on the real drives: each stage starts from the last one's solution carried a
+    little further. Doubling (2 s, then all 6 s) ended the joint fit at 79.8 mm and steps of 1.5 at
+    71.7 mm, both at the evaluation cap; steps of 1.25 reach 59.7-63.0 mm (numpy 1.26 and 2.4.6, up to
+    0.8 or 0.95 x the flight) for 1.3 x the time."""
     longest = max(float(f.t[f.observed][-1] - f.t[f.observed][0]) for f in data.flights)
     if horizon is not None:
         longest = min(longest, horizon)
     out: list[float | None] = [h for h in (0.5, 1.0) if h < longest]
-    h = 2.0
-    while h < 0.6 * longest:
-        out.append(h)
-        h *= 2.0
+    if 0.6 * longest > 2.0:
+        h = 2.0
+        while h < 0.95 * longest:
+            out.append(round(h, 3))
+            h *= 1.25
     return (*out, horizon)
 
 
