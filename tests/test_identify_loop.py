@@ -128,6 +128,23 @@ def test_cli_report_keys(tmp_path):
     assert abs(rep["rms_after_m"] / RMS_NOISE - 1) < 0.25  # 50 samples: rms known to ~10 %
 
 
+def test_cli_warns_when_the_fit_is_far_from_the_data(tmp_path, capsys):
+    """A flight in a 10 m/s headwind fitted with the coefficients held and no effect allowed cannot be
+    followed (the release alone cannot make up a wind that doubles the drag): the CLI says the fit is far
+    from the data, converged or not. The same command on the still-air flight says nothing. Measured:
+    272.6 mm, 71 x the noise level of 3.9 mm, against 3.29 mm in still air."""
+    for wind, warned in (((-10.0, 0.0, 0.0), True), ((0.0, 0.0, 0.0), False)):
+        data, _ = make_flights(THESIS_LIKE[:1], noise_m=NOISE, seed=2, rate_hz=50, t_max=1.5, wind=wind)
+        csv = tmp_path / "f.csv"
+        write_flights(csv, data.names, [f.t for f in data.flights], [f.position for f in data.flights])
+        rep_path = tmp_path / "r.json"
+        assert main([str(csv), "--quiet", "--fit", "none", "--effects", "none", "--report", str(rep_path)]) == 0
+        err = capsys.readouterr().err
+        rep = json.loads(rep_path.read_text())
+        assert ("x the noise level" in err) == warned, (rep["rms_after_m"], err)
+        assert (rep["rms_after_m"] > 10 * math.sqrt(3) * rep["noise_m"]) == warned
+
+
 def test_alpha_range_shrinks_the_coefficient_error():
     """Sec. 3.4.1: a wider alpha range across flights pins the alpha derivatives. At the truth, the
     estimator's covariance for CLa and CDa (all 10 coefficients and the initial conditions free) shrinks

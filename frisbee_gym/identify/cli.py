@@ -15,6 +15,7 @@ file (the message names the line and the column; nothing is fitted), 1 no finite
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 from frisbee_gym.physics import MODEL_NAMES
@@ -105,8 +106,28 @@ def main(argv: list[str] | None = None) -> int:
     if not rep["converged"]:
         print(f"frisbee-gym identify: warning: a fit stopped before its convergence test ({rep['message']}); "
               "the report says converged: false", file=sys.stderr)
+    far = misfit_warning(rep)
+    if far:
+        print(f"frisbee-gym identify: warning: {far}", file=sys.stderr)
     ok = all(v is not None for v in (rep["rms_before_m"], rep["rms_after_m"]))
     return 0 if ok else 1
+
+
+def misfit_warning(rep: dict, *, factor: float = 10.0) -> str | None:
+    """A warning when the final fit is far from the data, converged or not: ``rms_after_m`` above
+    ``factor`` x the noise level of a sample (``noise_m`` x sqrt(number of observed axes), the most a
+    sample's rms can be at the noise). Such a fit sits in a poor local minimum (on the real drives a
+    release prior on the vertical speed sent the joint fit to 4-6 m, "converged") or the model cannot
+    follow the data at all; its coefficients mean nothing. None when the rms is within that."""
+    rms, noise = rep.get("rms_after_m"), rep.get("noise_m")
+    if rms is None or not noise:
+        return None
+    level = float(noise) * math.sqrt(max(len(rep.get("observed_axes") or ()), 1))
+    if rms <= factor * level:
+        return None
+    return (f"the fit's rms ({1e3 * rms:.1f} mm) is {rms / level:.0f} x the noise level ({1e3 * level:.1f} mm): "
+            "a poor local minimum, or a model far from these flights; its coefficients mean nothing. Try "
+            "another --spin-guess, other or wider --prior-release priors, or fewer flights")
 
 
 if __name__ == "__main__":
