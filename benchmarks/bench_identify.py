@@ -44,8 +44,10 @@ def real() -> None:
     disc, pri = parse_disc(DRIVER), parse_priors(None, RELEASE)
     data = flag_outliers(read_flights(REAL))
     sigma = noise_sigma(data, data.outliers)
+    level = math.sqrt(2) * noise_sigma(data, data.outliers, robust=False)  # horizontal rms of pure noise
     print(f"shotshaper throw1 + throw6: {data.n_samples} samples (x, y; z at the landing), noise {1e3 * sigma:.1f} "
-          f"mm per axis; cpu count {os.cpu_count()}, load average {os.getloadavg()[0]:.1f}")
+          f"mm per axis (robust), horizontal noise level {1e3 * level:.1f} mm (rms); cpu count {os.cpu_count()}, "
+          f"load average {os.getloadavg()[0]:.1f}")
     fit_flights(data, "hummel-long", disc=disc, priors=pri, spin_guess=130, max_nfev=2, noise_m=sigma)  # warm up
     prob = Problem(data, "hummel-long", fit=COEFFICIENT_NAMES, disc=disc,
                    initial_thesis=guess_initial(data, disc=disc, spin=130.0, height=1.5))
@@ -64,7 +66,8 @@ def real() -> None:
         wall = time.perf_counter() - t0
         base = base or res
         print(f"joint fit, {label:<15} {wall:7.1f} s = {wall / t_sim:7.0f} x anchor ({res.nfev} evaluations); "
-              f"horizontal rms {1e3 * res.rms_m:.1f} mm; {res.message}; target <= 300 s: "
+              f"horizontal rms {1e3 * res.rms_m:.1f} mm = {res.rms_m / level:.2f} x the noise level; {res.message}; "
+              f"target <= 300 s: "
               f"{'met' if wall <= 300 else 'NOT met'}")
 
 

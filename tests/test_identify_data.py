@@ -114,6 +114,28 @@ def test_noise_estimate_from_fourth_differences():
         assert abs(est / sigma - 1) < 0.12
 
 
+def test_noise_rms_estimate_with_heavy_tails():
+    """Student-t noise (3 degrees of freedom, scaled to std s; kurtosis infinite, like video tracking's
+    occasional jumps): the rms estimate finds s, the robust one a smaller scale. For Gaussian noise
+    the two agree. A fit at the noise has the rms, so that is the yardstick for a fit's rms."""
+    from frisbee_gym.identify.data import Flight, FlightSet
+
+    rng = np.random.default_rng(3)
+    s, n = 0.004, 20000
+    t = np.arange(n) * 0.005
+    smooth = np.stack([14 * t - 0.001 * t ** 2, 0.3 * t, 1 + 0.0 * t], axis=1)
+    heavy = rng.standard_t(3, size=(n, 3)) * s / math.sqrt(3.0)  # var of t(3) is 3
+    fs = FlightSet(flights=(Flight("a", t, smooth + heavy),))
+    rms = noise_sigma(fs, robust=False)
+    robust = noise_sigma(fs)
+    # 60000 fourth differences of t(3) noise: the rms estimate converges slowly (infinite fourth moment);
+    # 15 % covers the spread over seeds 0-9 (measured 0.96-1.03)
+    assert abs(rms / s - 1) < 0.15
+    assert robust < 0.85 * s  # measured 0.77-0.78 s on seeds 0-9
+    gauss = FlightSet(flights=(Flight("b", t, smooth + rng.normal(0, s, (n, 3))),))
+    assert abs(noise_sigma(gauss, robust=False) / noise_sigma(gauss) - 1) < 0.05
+
+
 def test_outliers_flagged_exactly():
     from frisbee_gym.identify.data import Flight, FlightSet
 

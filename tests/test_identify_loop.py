@@ -126,6 +126,9 @@ def test_cli_report_keys(tmp_path):
     assert rep["n_flights"] == 1 and rep["n_samples"] == len(data.flights[0].t)
     assert rep["effects_added"] == [] and rep["rms_after_m"] == rep["rms_before_m"]
     assert abs(rep["rms_after_m"] / RMS_NOISE - 1) < 0.25  # 50 samples: rms known to ~10 %
+    # the noise level is the rms of the planted noise per sample over x, y, z (Gaussian: rms = robust)
+    assert abs(rep["noise_level_m"] / RMS_NOISE - 1) < 0.25
+    assert rep["rms_over_noise_level"] == pytest.approx(rep["rms_after_m"] / rep["noise_level_m"])
 
 
 def test_cli_warns_when_the_fit_is_far_from_the_data(tmp_path, capsys):
@@ -142,7 +145,7 @@ def test_cli_warns_when_the_fit_is_far_from_the_data(tmp_path, capsys):
         err = capsys.readouterr().err
         rep = json.loads(rep_path.read_text())
         assert ("x the noise level" in err) == warned, (rep["rms_after_m"], err)
-        assert (rep["rms_after_m"] > 10 * math.sqrt(3) * rep["noise_m"]) == warned
+        assert (rep["rms_after_m"] > 10 * rep["noise_level_m"]) == warned
 
 
 def test_alpha_range_shrinks_the_coefficient_error():

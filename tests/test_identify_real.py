@@ -28,9 +28,11 @@ REAL = Path(__file__).parent / "data" / "shotshaper_throws.csv"
 DISC = parse_disc("mass=0.175,diameter=0.211,Ia=1.306e-3,Id=6.57e-4")
 PRIORS = parse_priors(None, "height=1.5:0.3,spin=130:30")
 #: measured (2026-12-16, continuation in steps of 1.25): 60.3 mm horizontal rms on numpy 1.26 and
-#: 59.7 mm on numpy 2.4.6 against a noise of sqrt(2) x 19.9 mm = 28.2 mm, a factor 2.1 (63.0 mm when the
-#: steps stop at 0.8 of the flight; a smooth spline with a knot per second reaches 38-39 mm on these tracks)
-RMS_FACTOR = 2.5
+#: 59.7 mm on numpy 2.4.6 against a noise level of sqrt(2) x 22.7 mm = 32.1 mm (the rms of the noise,
+#: from the data's fourth differences), a factor 1.88 (63.0 mm when the steps stop at 0.8 of the flight;
+#: a spline with a knot per second leaves 38-39 mm, one every 0.1-0.25 s 30-34 mm). The bound is the
+#: one set before the yardstick changed (2.5 x the robust 28.2 mm = 70.5 mm), unchanged in mm
+RMS_FACTOR = 2.2
 #: the landing error of throw1 predicted from throw6 (docs/identify.md, real data): measured 23.3 m on
 #: numpy 1.26 and 23.4 m on numpy 2.4.6 (lands at (69.4, -15.8) m against (89.8, -4.5) m, 4.2 s against
 #: 5.7 s in the air). The other direction is not reproducible: throw6 from throw1 lands 7.5 m off on numpy
@@ -45,6 +47,11 @@ def throws():
     return data, noise_sigma(data, data.outliers)
 
 
+def _noise_level(data) -> float:
+    """The horizontal rms of pure noise: sqrt(2) x the per-axis noise as an rms (report.noise_level)."""
+    return math.sqrt(2) * noise_sigma(data, data.outliers, robust=False)
+
+
 def _physical(res) -> None:
     for k, (lo, hi) in COEFF_BOUNDS.items():
         assert lo <= res.coefficients[k] <= hi, (k, res.coefficients[k])
@@ -56,13 +63,14 @@ def _physical(res) -> None:
 @pytest.mark.slow
 def test_joint_fit_is_physical_and_near_the_noise(throws):
     """Both drives jointly, declared model, from the data alone (continuation over the time
-    horizon). The horizontal rms is within RMS_FACTOR of the noise sqrt(2) x sigma (sigma about 2 cm
-    from the data): the 10-coefficient linear model does not reach the noise of a 6 s, 90 m drive
-    (docs/identify.md, real data), but it must not be far off."""
+    horizon). The horizontal rms is within RMS_FACTOR of the noise level (the rms of the noise, about
+    3 cm): the 10-coefficient linear model does not reach the noise of a 6 s, 90 m drive
+    (docs/identify.md, real data), but it must not be far off. A regression guard, not physics: there
+    is no truth here."""
     data, sigma = throws
     res = fit_flights(data, "hummel-long", disc=DISC, priors=PRIORS, spin_guess=130, noise_m=sigma)
     _physical(res)
-    assert res.rms_m < RMS_FACTOR * math.sqrt(2) * sigma
+    assert res.rms_m < RMS_FACTOR * _noise_level(data)
     assert res.coefficients["CDo"] < 0.1  # a driver: far less drag than the Ultrastar's 0.18
 
 
@@ -80,5 +88,5 @@ def test_a_held_out_throw_is_predicted_from_the_other(throws, fit_on="throw6", h
     _physical(res)
     pred = predict_flight(res, FlightSet(flights=(pick[held][0],)), "hummel-long", window_s=1.5, sigma=sigma,
                           disc=DISC, priors=PRIORS, spin_guess=130)[0]
-    assert pred["window_rms_m"] < 1.5 * math.sqrt(2) * sigma, pred  # measured 33.9 mm against 28.2 mm
+    assert pred["window_rms_m"] < 1.3 * _noise_level(data), pred  # measured 33.9 mm against 32.1 mm
     assert pred["landing_error_m"] < LANDING_ERROR_M[held], pred

@@ -15,7 +15,6 @@ file (the message names the line and the column; nothing is fitted), 1 no finite
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 
 from frisbee_gym.physics import MODEL_NAMES
@@ -115,14 +114,13 @@ def main(argv: list[str] | None = None) -> int:
 
 def misfit_warning(rep: dict, *, factor: float = 10.0) -> str | None:
     """A warning when the final fit is far from the data, converged or not: ``rms_after_m`` above
-    ``factor`` x the noise level of a sample (``noise_m`` x sqrt(number of observed axes), the most a
-    sample's rms can be at the noise). Such a fit sits in a poor local minimum (on the real drives a
-    release prior on the vertical speed sent the joint fit to 4-6 m, "converged") or the model cannot
-    follow the data at all; its coefficients mean nothing. None when the rms is within that."""
-    rms, noise = rep.get("rms_after_m"), rep.get("noise_m")
-    if rms is None or not noise:
+    ``factor`` x ``noise_level_m`` (the rms per sample of pure noise, :func:`.report.noise_level`). Such a
+    fit sits in a poor local minimum (on the real drives a release prior on the vertical speed sent the
+    joint fit to 4-6 m, "converged") or the model cannot follow the data at all; its coefficients mean
+    nothing. None when the rms is within that."""
+    rms, level = rep.get("rms_after_m"), rep.get("noise_level_m")
+    if rms is None or not level:
         return None
-    level = float(noise) * math.sqrt(max(len(rep.get("observed_axes") or ()), 1))
     if rms <= factor * level:
         return None
     return (f"the fit's rms ({1e3 * rms:.1f} mm) is {rms / level:.0f} x the noise level ({1e3 * level:.1f} mm): "

@@ -286,14 +286,25 @@ def _segments(mask: np.ndarray) -> list[np.ndarray]:
     return np.split(idx, cuts)
 
 
-def noise_sigma(flights: FlightSet | list[Flight], exclude: tuple[np.ndarray, ...] | None = None) -> float:
+def noise_sigma(flights: FlightSet | list[Flight], exclude: tuple[np.ndarray, ...] | None = None, *,
+                robust: bool = True) -> float:
     """Per-axis measurement noise (m) estimated from the data alone.
 
     Fourth differences of consecutive observed samples, per axis on that axis's observed samples
     (so a top view gives the x, y noise; a lone landing z gives nothing): for white noise of standard deviation s, the
     fourth difference has variance 70 s^2, and a smooth flight contributes only ``x'''' dt^4`` (about
-    1e-8 m at 200 Hz). Robust (1.4826 MAD) so outliers do not inflate it. Returns 0.0 when there are
-    too few consecutive samples.
+    1e-8 m at 200 Hz). Returns 0.0 when there are too few consecutive samples.
+
+    Args:
+        flights: the flights.
+        exclude: per flight, samples to leave out (the outlier masks of :func:`flag_outliers`); a
+            fourth difference never spans a left-out sample.
+        robust: ``True`` (default): 1.4826 x the median absolute deviation, so outliers do not inflate
+            it; the scale of the fit's robust loss and of the outlier test. ``False``: the root mean
+            square, ``sqrt(mean(d4^2) / 70)``, the rms that a fit at the noise reaches, and so the
+            yardstick for a fit's rms where the noise has heavier tails than a Gaussian's (the shotshaper
+            drives: 22.7 mm per axis against the robust 19.9 mm). Flag the outliers first: one gross
+            outlier moves it.
     """
     fl = flights.flights if isinstance(flights, FlightSet) else flights
     vals = []
@@ -308,6 +319,8 @@ def noise_sigma(flights: FlightSet | list[Flight], exclude: tuple[np.ndarray, ..
     if not vals:
         return 0.0
     v = np.concatenate(vals)
+    if not robust:
+        return float(math.sqrt(float(np.mean(v * v)) / 70.0))
     return float(1.4826 * np.median(np.abs(v - np.median(v))) / math.sqrt(70.0))
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .data import FlightSet
+from .data import FlightSet, noise_sigma
 from .diagnose import residual_axes
 from .effects import LIBRARY, residual_effect
 from .fit import COEFFICIENT_NAMES, IC_NAMES, FitResult, Problem
@@ -60,6 +60,21 @@ def _clean(x):
     return x
 
 
+def noise_level(data: FlightSet, res: FitResult) -> dict[str, float]:
+    """What a fit at the noise would reach, in the units of ``rms_m``.
+
+    ``noise_rms_m``: the per-axis noise as an rms (:func:`.data.noise_sigma` with ``robust=False``,
+    outliers left out), since a fit's rms is one; ``noise_m`` (the robust scale) is smaller where the
+    noise has heavy tails. ``noise_level_m``: ``noise_rms_m x sqrt(coordinates / samples used)``, the rms
+    per used sample over its observed coordinates of pure noise (sqrt(2) x per axis for a top view).
+    ``rms_over_noise_level``: the final fit's rms over it; 1 is a fit at the noise.
+    """
+    rms_axis = noise_sigma(data, data.outliers or None, robust=False)
+    level = rms_axis * math.sqrt(res.n_residuals / max(res.n_samples, 1))
+    return {"noise_rms_m": rms_axis, "noise_level_m": level,
+            "rms_over_noise_level": res.rms_m / level if level > 0 else math.nan}
+
+
 def build_report(idn: Identification, model) -> dict:
     """The JSON report (keys documented in docs/identify.md)."""
     a, b, data = idn.after, idn.before, idn.data
@@ -107,6 +122,7 @@ def build_report(idn: Identification, model) -> dict:
         "posterior_over_prior_std": dict(a.prior_ratio),
         "n_outliers": int(sum(int(o.sum()) for o in data.outliers)),
         "noise_m": idn.sigma_m,
+        **noise_level(data, a),
         "residual_sigma_m": a.sigma_m,
         "initial_conditions": ics,
         "diagnostics_before": diag(idn.diagnostics_before),
@@ -149,6 +165,9 @@ def format_table(rep: dict) -> str:
     if rep["posterior_over_prior_std"]:
         loose = [k for k, v in rep["posterior_over_prior_std"].items() if v is not None and v > 0.9]
         lines.append(f"posterior std / prior std > 0.9 (the data do not determine these): {', '.join(loose) or 'none'}")
+    if rep.get("rms_over_noise_level") is not None:
+        lines.append(f"noise level {1e3 * rep['noise_level_m']:.2f} mm (rms of the noise, "
+                     f"{1e3 * rep['noise_rms_m']:.2f} mm per axis); final fit {rep['rms_over_noise_level']:.2f} x it")
     lines.append(f"rms before {1e3 * rep['rms_before_m']:.2f} mm -> after {1e3 * rep['rms_after_m']:.2f} mm "
                  f"(per used sample over its observed coordinates, {'/'.join(rep['observed_axes'])}; "
                  f"all samples incl. outliers: {1e3 * rep['rms_before_all_samples_m']:.1f} -> "
