@@ -147,7 +147,7 @@ def write_report(rep: dict, path: str | Path) -> None:
 def format_table(rep: dict) -> str:
     """The printed summary."""
     lines = [f"{rep['n_flights']} flights, {rep['n_samples']} samples ({rep['n_outliers']} outliers flagged), "
-             f"noise {1e3 * rep['noise_m']:.2f} mm per axis; model {rep['model']}, fitted: "
+             f"noise {1e3 * rep['noise_m']:.2f} mm per axis (robust); model {rep['model']}, fitted: "
              f"{', '.join(rep['fitted']) or '(initial conditions only)'}"]
     lines.append(f"{'coefficient':<12}{'declared fit':>14}{'final':>14}{'std':>12}")
     for k in COEFFICIENT_NAMES:
