@@ -6,6 +6,7 @@ Usage::
         [--effects auto|none|wind,shear,magnus,spin_lift,residual] [--report REPORT.json] [--plot FIG.png]
         [--disc mass=0.175,diameter=0.211,Ia=1.306e-3,Id=6.57e-4] [--prior hummel-long[:WIDTH]]
         [--prior-release height=1.5:0.3,spin=130:30] [--holdout HELD.csv --holdout-window 1.5]
+        [--camera height=110,x=76,y=4]
 
 Also ``python -m frisbee_gym.identify.cli ...``. Exit status: 0 done (a fit that stopped at its
 evaluation cap is reported with ``"converged": false`` and a warning), 2 bad arguments or a malformed
@@ -16,9 +17,11 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import replace
 
 from frisbee_gym.physics import MODEL_NAMES
 
+from .camera import parse_camera
 from .data import DataError, read_flights
 from .effects import EFFECT_NAMES, parse_effects
 from .fit import parse_fit
@@ -56,6 +59,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--holdout", help="CSV of held-out flights: predicted from their first --holdout-window s")
     p.add_argument("--holdout-window", type=float, default=1.5, help="s of each held-out flight used to fit "
                    "its initial conditions (default 1.5)")
+    p.add_argument("--camera", help="the camera the x, y were seen through, looking down: height=M,x=M,y=M (its "
+                   "height above the ground and the ground point below it, public frame); the fit then models "
+                   "the parallax of a disc above the ground (default: none, an orthographic top view)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     return p
 
@@ -71,6 +77,7 @@ def main(argv: list[str] | None = None) -> int:
         effects = parse_effects(args.effects)
         disc = parse_disc(args.disc)
         priors = parse_priors(args.prior, args.prior_release)
+        camera = parse_camera(args.camera)
         if not (args.holdout_window > 0):
             raise ValueError(f"--holdout-window must be positive, got {args.holdout_window}")
     except ValueError as exc:
@@ -81,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
         if path is None:
             continue
         try:
-            sets[path] = read_flights(path, marker_height=args.marker_height)
+            sets[path] = replace(read_flights(path, marker_height=args.marker_height), camera=camera)
         except (DataError, ValueError) as exc:
             print(f"frisbee-gym identify: error: {path}: {exc}", file=sys.stderr)
             return 2

@@ -32,10 +32,12 @@ from __future__ import annotations
 import csv
 import io
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+
+from .camera import Camera
 
 COM_HEADER = ("flight", "t", "x", "y", "z")
 MARKER_HEADER = ("flight", "t", "marker", "x", "y", "z")
@@ -93,6 +95,8 @@ class FlightSet:
     source: str = ""
     layout: str = "com"  # "com" or "markers"
     outliers: tuple[np.ndarray, ...] = field(default=())  # per flight bool mask, set by flag_outliers
+    #: the camera the positions were seen through (:mod:`.camera`); None: an orthographic view
+    camera: Camera | None = None
 
     @property
     def n_flights(self) -> int:
@@ -356,7 +360,7 @@ def flag_outliers(flights: FlightSet, *, threshold: float = 8.0, half_window: in
                 break
             out |= new
         masks.append(out)
-    return FlightSet(flights=flights.flights, source=flights.source, layout=flights.layout, outliers=tuple(masks))
+    return replace(flights, outliers=tuple(masks))
 
 
 def _sample_deviation(f: Flight, keep: np.ndarray, hw: int) -> np.ndarray:

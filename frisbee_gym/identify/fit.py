@@ -209,6 +209,7 @@ class Problem:
         self.n_obs = [int(o.sum()) for o in self.obs]
         self.n_res = sum(self.n_obs)
         self.sigma = float(sigma)
+        self.camera = data.camera  # the measurement model: positions are compared as the camera saw them
         self._prior_rows(priors or Priors())
         self._cache_key: bytes | None = None
         self._cache_pos: np.ndarray | None = None
@@ -242,9 +243,13 @@ class Problem:
         if key != self._cache_key:
             params, s12 = self.unpack(u)
             states = self._fly(params, s12, np.arange(self.n_flights))
-            self._cache_key, self._cache_pos = key, states[..., :3]
+            self._cache_key, self._cache_pos = key, self._seen(states[..., :3])
             self._cache_states = states
         return self._cache_pos
+
+    def _seen(self, pos: np.ndarray) -> np.ndarray:
+        """Model positions as the data's camera records them (:meth:`.camera.Camera.seen`)."""
+        return pos if self.camera is None else self.camera.seen(pos)
 
     def states(self, u: np.ndarray) -> np.ndarray:
         self.positions(u)
@@ -351,7 +356,7 @@ class Problem:
         if not rows:
             return np.zeros((self.n_res + n_prior, 0))
         rows_a = np.concatenate(rows)
-        pos = self._fly(np.concatenate(P), np.concatenate(S), rows_a)[..., :3]
+        pos = self._seen(self._fly(np.concatenate(P), np.concatenate(S), rows_a)[..., :3])
         n_tot = G + N * self.n_ic
         J = np.zeros((self.n_res + n_prior, n_tot + len(extra_cols)))
         offs = np.concatenate([[0], np.cumsum(self.n_obs)])

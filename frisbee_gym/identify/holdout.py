@@ -14,6 +14,7 @@ attitude almost free). The rest of the flight is then predicted. Reported per fl
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -44,7 +45,7 @@ def predict_flight(res: FitResult, held: FlightSet, model, *, window_s: float, s
     vals = held_values(res)
     out = []
     for f in held.flights:
-        one = flag_outliers(FlightSet(flights=(f,), source=held.source, layout=held.layout))
+        one = flag_outliers(replace(held, flights=(f,), outliers=()))
         ic = fit_flights(one, model, fit=(), coef_start=vals, noise_m=sigma, disc=disc, air=air, priors=rel,
                          horizon=window_s, spin_guess=spin_guess)
         full = Problem(one, model, fit=(), coef_start=vals, initial_thesis=ic.initial_thesis, disc=disc, air=air,

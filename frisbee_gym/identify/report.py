@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +26,7 @@ def _effects_of(res: FitResult) -> tuple:
 
 def predict_all(res: FitResult, data: FlightSet, model) -> list[np.ndarray]:
     """Model positions at every observed sample (outliers included), per flight (M_i, 3), NaN elsewhere."""
-    clean = FlightSet(flights=data.flights, source=data.source, layout=data.layout)
+    clean = replace(data, outliers=())
     prob = Problem(clean, model, fit=(), initial_thesis=res.initial_thesis, coef_start=held_values(res),
                    fit_ic=False)
     pos = prob.positions(np.zeros(prob.n_u))
@@ -121,6 +122,7 @@ def build_report(idn: Identification, model) -> dict:
         # posterior std / prior std: near 1 the data do not determine the parameter (the prior does)
         "posterior_over_prior_std": dict(a.prior_ratio),
         "n_outliers": int(sum(int(o.sum()) for o in data.outliers)),
+        "camera": asdict(data.camera) if data.camera is not None else None,
         "noise_m": idn.sigma_m,
         **noise_level(data, a),
         "residual_sigma_m": a.sigma_m,

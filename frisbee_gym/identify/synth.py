@@ -21,6 +21,7 @@ from frisbee_gym.physics import (
     simulate_batch,
 )
 
+from .camera import Camera
 from .data import Flight, FlightSet
 
 #: Thesis-like long-flight releases (Sec. 3.3.2, 4.4: about 14 m/s, 50 rad/s; f2302 13.5 m/s, 54 rad/s):
@@ -127,17 +128,18 @@ def truth_coefficients(truth: Truth) -> dict[str, float]:
     return {n: float(truth.params[PARAM_INDEX[n]]) for n in COEFFICIENT_NAMES}
 
 
-def top_view(data: FlightSet) -> FlightSet:
+def top_view(data: FlightSet, camera: Camera | None = None) -> FlightSet:
     """A top-view copy of ``data``: x and y kept, z removed except at each flight's last sample (the
     nearest a synthetic track comes to its landing row). The truth is the same; only what is seen
-    changes."""
+    changes. With ``camera``, x and y are where that camera sees them (:mod:`.camera`: parallax), and
+    the copy says so (``FlightSet.camera``)."""
     flights = []
     for f in data.flights:
-        p = f.position.copy()
+        p = f.position.copy() if camera is None else camera.seen(f.position)
         last = np.nonzero(np.all(np.isfinite(p), axis=1))[0][-1]
         z_last = p[last, 2]
         p[:, 2] = np.nan
         p[last, 2] = z_last
         flights.append(Flight(name=f.name, t=f.t, position=p))
-    return FlightSet(flights=tuple(flights), source=data.source + " (top view)", layout="com")
+    return FlightSet(flights=tuple(flights), source=data.source + " (top view)", layout="com", camera=camera)
 
