@@ -93,3 +93,22 @@ def test_cli_camera_option_reaches_the_report(tmp_path):
     assert rep["camera"] == {"height": 25.0, "x": 6.0, "y": 3.0}
     assert rep["rms_over_noise_level"] < 1.25
     assert main(args + ["--camera", "height=0"]) == 2
+
+
+def test_a_declared_camera_creates_no_effect():
+    """The loop on a top view through a drone 60 m up over (12, 0) m, nothing planted, the camera
+    declared, the top-view release priors of tests/test_identify_loop.py: nothing is added, the rms is
+    the horizontal noise, and all 10 coefficients come back within 3 std of the truth (measured: within
+    1.7 std, 2.73 mm). Undeclared, the same data make the loop add `shear` and a generic residual
+    (4.32 -> 2.80 mm, a 1.5 m/s tailwind that is not there; docs/identify.md)."""
+    from frisbee_gym.identify.priors import parse_priors
+    from frisbee_gym.identify.select import identify
+    from frisbee_gym.identify.synth import truth_coefficients
+
+    data, truth = make_flights(THESIS_LIKE[:2], noise_m=NOISE, seed=11, n_outliers=2, rate_hz=50, t_max=2.0)
+    seen = top_view(data, camera=Camera(height=60.0, x=12.0, y=0.0))
+    idn = identify(seen, "hummel-long", priors=parse_priors(None, "height=1.0:0.1,vz=1.5:0.5,spin=50:15"))
+    assert idn.effects_added == []
+    assert idn.after.rms_m < 1.15 * math.sqrt(2) * NOISE
+    for k, v in truth_coefficients(truth).items():
+        assert abs(idn.after.coefficients[k] - v) < 3 * idn.after.coefficient_std[k], k
