@@ -93,6 +93,9 @@ def test_cli_camera_option_reaches_the_report(tmp_path):
     assert rep["camera"] == {"height": 25.0, "x": 6.0, "y": 3.0}
     assert rep["rms_over_noise_level"] < 1.25
     assert main(args + ["--camera", "height=0"]) == 2
+    full, _ = make_flights(THESIS_LIKE[:1], noise_m=NOISE, seed=5, rate_hz=50, t_max=1.0)  # x, y and z
+    write_flights(csv, full.names, [f.t for f in full.flights], [f.position for f in full.flights])
+    assert main(args + ["--camera", "height=25"]) == 2  # a camera's top view has no z before the landing
 
 
 def test_a_declared_camera_creates_no_effect():

@@ -98,6 +98,14 @@ class FlightSet:
     #: the camera the positions were seen through (:mod:`.camera`); None: an orthographic view
     camera: Camera | None = None
 
+    def __post_init__(self) -> None:
+        if self.camera is None:
+            return
+        for f in self.flights:  # a camera looking down sees x and y; z only where the disc lands
+            if int(f.observed_axes[:, 2].sum()) > 1:
+                raise DataError(f"flight {f.name!r}: a camera's top view has z only at the landing row, but "
+                                f"{int(f.observed_axes[:, 2].sum())} samples have z; give --camera for top views only")
+
     @property
     def n_flights(self) -> int:
         return len(self.flights)
