@@ -61,12 +61,13 @@ def _physical(res) -> None:
 
 
 @pytest.mark.slow
-def test_joint_fit_is_physical_and_near_the_noise(throws):
+def test_joint_fit_stays_inside_the_bounds_and_within_twice_the_noise(throws):
     """Both drives jointly, declared model, from the data alone (continuation over the time
-    horizon). The horizontal rms is within RMS_FACTOR of the noise level (the rms of the noise, about
-    3 cm): the 10-coefficient linear model does not reach the noise of a 6 s, 90 m drive
-    (docs/identify.md, real data), but it must not be far off. A regression guard, not physics: there
-    is no truth here."""
+    horizon). The coefficients and releases stay inside their physical bounds, and the horizontal rms
+    is within RMS_FACTOR of the noise level (the rms of the noise, about 3 cm): the 10-coefficient
+    linear model does not reach the noise of a 6 s, 90 m drive, but it must not be far off. Inside the
+    bounds is not a drive: flown forward, this fit's spin dies within 2-4 s and the discs skim at
+    0.4-2.2 m (docs/identify.md, real data). A regression guard, not physics: there is no truth here."""
     data, sigma = throws
     res = fit_flights(data, "hummel-long", disc=DISC, priors=PRIORS, spin_guess=130, noise_m=sigma)
     _physical(res)
