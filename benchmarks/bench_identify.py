@@ -36,7 +36,7 @@ RELEASE = "height=1.5:0.3,spin=130:30"
 
 def real() -> None:
     """The two real throws, fitted jointly (see the module docstring)."""
-    from frisbee_gym.identify.data import flag_outliers, noise_sigma, read_flights
+    from frisbee_gym.identify.data import flag_outliers, noise_level, noise_sigma, read_flights
     from frisbee_gym.identify.effects import SHEAR
     from frisbee_gym.identify.fit import guess_initial
     from frisbee_gym.identify.priors import parse_disc, parse_priors
@@ -44,7 +44,7 @@ def real() -> None:
     disc, pri = parse_disc(DRIVER), parse_priors(None, RELEASE)
     data = flag_outliers(read_flights(REAL))
     sigma = noise_sigma(data, data.outliers)
-    level = math.sqrt(2) * noise_sigma(data, data.outliers, robust=False)  # horizontal rms of pure noise
+    level = noise_level(data)  # the horizontal rms of pure noise (and the landing rows' z)
     print(f"shotshaper throw1 + throw6: {data.n_samples} samples (x, y; z at the landing), noise {1e3 * sigma:.1f} "
           f"mm per axis (robust), horizontal noise level {1e3 * level:.1f} mm (rms); cpu count {os.cpu_count()}, "
           f"load average {os.getloadavg()[0]:.1f}")

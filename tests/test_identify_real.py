@@ -13,13 +13,12 @@ both.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from frisbee_gym.identify.data import FlightSet, flag_outliers, noise_sigma, read_flights
+from frisbee_gym.identify.data import FlightSet, flag_outliers, noise_level, noise_sigma, read_flights
 from frisbee_gym.identify.fit import COEFF_BOUNDS, fit_flights
 from frisbee_gym.identify.holdout import predict_flight
 from frisbee_gym.identify.priors import parse_disc, parse_priors
@@ -47,11 +46,6 @@ def throws():
     return data, noise_sigma(data, data.outliers)
 
 
-def _noise_level(data) -> float:
-    """The horizontal rms of pure noise: sqrt(2) x the per-axis noise as an rms (report.noise_level)."""
-    return math.sqrt(2) * noise_sigma(data, data.outliers, robust=False)
-
-
 def _physical(res) -> None:
     for k, (lo, hi) in COEFF_BOUNDS.items():
         assert lo <= res.coefficients[k] <= hi, (k, res.coefficients[k])
@@ -71,7 +65,7 @@ def test_joint_fit_stays_inside_the_bounds_and_within_twice_the_noise(throws):
     data, sigma = throws
     res = fit_flights(data, "hummel-long", disc=DISC, priors=PRIORS, spin_guess=130, noise_m=sigma)
     _physical(res)
-    assert res.rms_m < RMS_FACTOR * _noise_level(data)
+    assert res.rms_m < RMS_FACTOR * noise_level(data)
     assert res.coefficients["CDo"] < 0.1  # a driver: far less drag than the Ultrastar's 0.18
 
 
@@ -89,5 +83,5 @@ def test_a_held_out_throw_is_predicted_from_the_other(throws, fit_on="throw6", h
     _physical(res)
     pred = predict_flight(res, FlightSet(flights=(pick[held][0],)), "hummel-long", window_s=1.5, sigma=sigma,
                           disc=DISC, priors=PRIORS, spin_guess=130)[0]
-    assert pred["window_rms_m"] < 1.3 * _noise_level(data), pred  # measured 33.9 mm against 32.1 mm
+    assert pred["window_rms_m"] < 1.3 * noise_level(data), pred  # measured 33.9 mm against 32.1 mm
     assert pred["landing_error_m"] < LANDING_ERROR_M[held], pred

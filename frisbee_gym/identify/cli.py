@@ -121,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def misfit_warning(rep: dict, *, factor: float = 10.0) -> str | None:
     """A warning when the final fit is far from the data, converged or not: ``rms_after_m`` above
-    ``factor`` x ``noise_level_m`` (the rms per sample of pure noise, :func:`.report.noise_level`). Such a
+    ``factor`` x ``noise_level_m`` (the rms per sample of pure noise, :func:`.data.noise_level`). Such a
     fit sits in a poor local minimum (on the real drives a release prior on the vertical speed sent the
     joint fit to 4-6 m, "converged") or the model cannot follow the data at all; its coefficients mean
     nothing. None when the rms is within that."""

@@ -102,9 +102,10 @@ class FlightSet:
         if self.camera is None:
             return
         for f in self.flights:  # a camera looking down sees x and y; z only where the disc lands
-            if int(f.observed_axes[:, 2].sum()) > 1:
+            n_z = int(f.observed_axes[:, 2].sum())
+            if n_z > 1:
                 raise DataError(f"flight {f.name!r}: a camera's top view has z only at the landing row, but "
-                                f"{int(f.observed_axes[:, 2].sum())} samples have z; give --camera for top views only")
+                                f"{n_z} samples have z; give --camera for top views only")
 
     @property
     def n_flights(self) -> int:
@@ -334,6 +335,20 @@ def noise_sigma(flights: FlightSet | list[Flight], exclude: tuple[np.ndarray, ..
     if not robust:
         return float(math.sqrt(float(np.mean(v * v)) / 70.0))
     return float(1.4826 * np.median(np.abs(v - np.median(v))) / math.sqrt(70.0))
+
+
+def noise_level(flights: FlightSet) -> float:
+    """The rms a fit at the noise reaches, in the units of a fit's ``rms_m`` (per used sample, over its
+    observed coordinates): the per-axis noise as an rms (:func:`noise_sigma`, ``robust=False``) times
+    sqrt(observed coordinates / samples), both counted without the flagged outliers (sqrt(2) x the
+    per-axis noise for a top view, plus its landing rows; sqrt(3) for full tracks)."""
+    rms_axis = noise_sigma(flights, flights.outliers or None, robust=False)
+    n_coord = n_samp = 0
+    for i, f in enumerate(flights.flights):
+        keep = ~flights.outliers[i] if flights.outliers else np.ones(len(f.t), dtype=bool)
+        n_coord += int(f.observed_axes[keep].sum())
+        n_samp += int(f.observed[keep].sum())
+    return rms_axis * math.sqrt(n_coord / max(n_samp, 1))
 
 
 def flag_outliers(flights: FlightSet, *, threshold: float = 8.0, half_window: int = 5) -> FlightSet:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .data import FlightSet, noise_sigma
+from .data import FlightSet, noise_level, noise_sigma
 from .diagnose import residual_axes
 from .effects import LIBRARY, residual_effect
 from .fit import COEFFICIENT_NAMES, IC_NAMES, FitResult, Problem
@@ -61,18 +61,12 @@ def _clean(x):
     return x
 
 
-def noise_level(data: FlightSet, res: FitResult) -> dict[str, float]:
-    """What a fit at the noise would reach, in the units of ``rms_m``.
-
-    ``noise_rms_m``: the per-axis noise as an rms (:func:`.data.noise_sigma` with ``robust=False``,
-    outliers left out), since a fit's rms is one; ``noise_m`` (the robust scale) is smaller where the
-    noise has heavy tails. ``noise_level_m``: ``noise_rms_m x sqrt(coordinates / samples used)``, the rms
-    per used sample over its observed coordinates of pure noise (sqrt(2) x per axis for a top view).
-    ``rms_over_noise_level``: the final fit's rms over it; 1 is a fit at the noise.
-    """
-    rms_axis = noise_sigma(data, data.outliers or None, robust=False)
-    level = rms_axis * math.sqrt(res.n_residuals / max(res.n_samples, 1))
-    return {"noise_rms_m": rms_axis, "noise_level_m": level,
+def _noise_keys(data: FlightSet, res: FitResult) -> dict[str, float]:
+    """``noise_rms_m`` (the per-axis noise as an rms; ``noise_m``, the robust scale, is smaller where the
+    noise has heavy tails), ``noise_level_m`` (:func:`.data.noise_level`, the rms a fit at the noise
+    reaches) and ``rms_over_noise_level`` (the final fit's rms over it; 1 is a fit at the noise)."""
+    level = noise_level(data)
+    return {"noise_rms_m": noise_sigma(data, data.outliers or None, robust=False), "noise_level_m": level,
             "rms_over_noise_level": res.rms_m / level if level > 0 else math.nan}
 
 
@@ -124,7 +118,7 @@ def build_report(idn: Identification, model) -> dict:
         "n_outliers": int(sum(int(o.sum()) for o in data.outliers)),
         "camera": asdict(data.camera) if data.camera is not None else None,
         "noise_m": idn.sigma_m,
-        **noise_level(data, a),
+        **_noise_keys(data, a),
         "residual_sigma_m": a.sigma_m,
         "initial_conditions": ics,
         "diagnostics_before": diag(idn.diagnostics_before),
