@@ -25,7 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from frisbee_gym.identify.fit import COEFFICIENT_NAMES, Problem, fit_flights
+from frisbee_gym.identify.fit import fit_flights
+from frisbee_gym.identify.params import COEFFICIENT_NAMES
+from frisbee_gym.identify.problem import Problem
 from frisbee_gym.identify.synth import THESIS_LIKE, make_flights, truth_coefficients
 from frisbee_gym.physics import public_to_thesis, simulate_batch, thesis_to_public
 
@@ -38,7 +40,7 @@ def real() -> None:
     """The two real throws, fitted jointly (see the module docstring)."""
     from frisbee_gym.identify.data import flag_outliers, noise_level, noise_sigma, read_flights
     from frisbee_gym.identify.effects import SHEAR
-    from frisbee_gym.identify.fit import guess_initial
+    from frisbee_gym.identify.initial import guess_initial
     from frisbee_gym.identify.priors import parse_disc, parse_priors
 
     disc, pri = parse_disc(DRIVER), parse_priors(None, RELEASE)

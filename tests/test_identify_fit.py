@@ -8,7 +8,9 @@ import math
 import numpy as np
 
 from frisbee_gym.identify.effects import WIND
-from frisbee_gym.identify.fit import IC_TYPICAL, Problem, fit_flights, parse_fit
+from frisbee_gym.identify.fit import fit_flights
+from frisbee_gym.identify.params import IC_TYPICAL, parse_fit
+from frisbee_gym.identify.problem import Problem
 from frisbee_gym.identify.synth import THESIS_LIKE, make_flights, truth_coefficients
 from frisbee_gym.physics import get_model, param_matrix, public_to_thesis, simulate, thesis_to_public
 
@@ -93,8 +95,10 @@ def test_map_posterior_combines_data_and_prior():
     posterior std / prior std says which coefficients the data determine (CLa on two 1.5 s flights)
     and which they do not (CNr, the spin damping, invisible in 1.5 s of COM positions)."""
     from frisbee_gym.identify.data import flag_outliers
-    from frisbee_gym.identify.fit import COEFFICIENT_NAMES, _result
+    from frisbee_gym.identify.params import COEFFICIENT_NAMES
     from frisbee_gym.identify.priors import Priors, coefficient_prior
+    from frisbee_gym.identify.result import fit_result
+    from frisbee_gym.identify.solver import SolveOutcome
 
     data, truth = make_flights(THESIS_LIKE[:2], noise_m=0.002, seed=3, rate_hz=100, t_max=1.5)
     data = flag_outliers(data)
@@ -102,7 +106,7 @@ def test_map_posterior_combines_data_and_prior():
 
     def at_truth(fit, priors, fit_ic=True):
         prob = Problem(data, "hummel-long", fit=fit, initial_thesis=s0, priors=priors, sigma=0.002, fit_ic=fit_ic)
-        return _result(prob, np.zeros(prob.n_u), 0, 0, True, "at truth", 0.0)
+        return fit_result(prob, SolveOutcome(u=np.zeros(prob.n_u), nfev=0, njev=0, success=True, message="at truth"))
 
     plain = at_truth(("CDo",), None, fit_ic=False).coefficient_std["CDo"]
     sd = 3.0 * plain
@@ -120,7 +124,7 @@ def test_map_posterior_combines_data_and_prior():
 def test_bounds_keep_an_undetermined_coefficient_physical():
     """The spin damping CNr is invisible in 1.5 s of COM positions. Started at an unphysical spin-up
     value (> 0, outside COEFF_BOUNDS), the fit starts just inside the bound and ends inside it."""
-    from frisbee_gym.identify.fit import COEFF_BOUNDS
+    from frisbee_gym.identify.params import COEFF_BOUNDS
 
     data, truth = make_flights(THESIS_LIKE[:2], noise_m=0.002, seed=7, rate_hz=50, t_max=1.5)
     res = fit_flights(data, "hummel-long", initial_thesis=public_to_thesis(truth.initial), coef_start={"CNr": 1e-3})
@@ -146,7 +150,7 @@ def test_vz_release_prior_acts_on_the_public_vertical_speed():
 def test_a_release_on_its_bound_keeps_the_bound():
     """A staged fit's release that ends on a bound (a wobble rate held at 30 rad/s) starts the next stage
     on it: the bound stays (zero room on that side), it does not open as for a start outside."""
-    from frisbee_gym.identify.fit import IC_BOUNDS, IC_FREE
+    from frisbee_gym.identify.params import IC_BOUNDS, IC_FREE
 
     data, truth = make_flights(THESIS_LIKE[:1], noise_m=0.002, seed=5, rate_hz=50, t_max=1.0)
     s0 = public_to_thesis(truth.initial)

@@ -58,7 +58,7 @@ def test_wind_found_and_recovered():
     # Measured: (2.06 +- 0.08, -1.52 +- 0.04, -0.01 +- 0.09) m/s, CNr on its bound 0 (before
     # the bounds: (2.06 +- 0.08, -1.53 +- 0.04, 0.04 +- 0.08))
     assert idn.after.success
-    p, s = idn.after.effects["wind"]["params"], idn.after.effects["wind"]["std"]
+    p, s = idn.after.effects["wind"].params, idn.after.effects["wind"].std
     for k, w in zip(("wx", "wy", "wz"), wind, strict=True):
         assert abs(p[k] - w) < 3 * s[k] + 0.01, (k, p[k], s[k])
 
@@ -79,7 +79,7 @@ def test_magnus_side_force_found_alone(seed):
     idn = identify(data, "hummel-long")
     assert idn.effects_added == ["magnus"]
     assert idn.after.rms_m < 1.15 * RMS_NOISE
-    p, s = idn.after.effects["magnus"]["params"]["CS_S"], idn.after.effects["magnus"]["std"]["CS_S"]
+    p, s = idn.after.effects["magnus"].params["CS_S"], idn.after.effects["magnus"].std["CS_S"]
     assert abs(p - 0.08) < 5 * s + 0.01
 
 
@@ -153,14 +153,17 @@ def test_alpha_range_shrinks_the_coefficient_error():
     estimator's covariance for CLa and CDa (all 10 coefficients and the initial conditions free) shrinks
     when flights at other angles of attack join a flight at one angle."""
     from frisbee_gym.identify.data import flag_outliers
-    from frisbee_gym.identify.fit import COEFFICIENT_NAMES, Problem, _result
+    from frisbee_gym.identify.params import COEFFICIENT_NAMES
+    from frisbee_gym.identify.problem import Problem
+    from frisbee_gym.identify.result import fit_result
+    from frisbee_gym.identify.solver import SolveOutcome
     from frisbee_gym.physics import public_to_thesis
 
     def stds(releases):
         data, truth = make_flights(releases, noise_m=NOISE, seed=3, rate_hz=100, t_max=1.5)
         prob = Problem(flag_outliers(data), "hummel-long", fit=COEFFICIENT_NAMES,
                        initial_thesis=public_to_thesis(truth.initial))
-        res = _result(prob, np.zeros(prob.n_u), 0, 0, True, "at truth", 0.0)
+        res = fit_result(prob, SolveOutcome(u=np.zeros(prob.n_u), nfev=0, njev=0, success=True, message="at truth"))
         return res.coefficient_std
 
     narrow = stds([THESIS_LIKE[0], THESIS_LIKE[0][:2] + (11.5, 0.0, 5.5, 1.0)])
@@ -226,7 +229,7 @@ def test_top_view_wind_found():
     assert idn.effects_added == ["wind"]
     assert idn.after.rms_m < 1.15 * math.sqrt(2) * NOISE
     assert idn.after.rms_m < 0.95 * idn.before.rms_m
-    p, s = idn.after.effects["wind"]["params"], idn.after.effects["wind"]["std"]
+    p, s = idn.after.effects["wind"].params, idn.after.effects["wind"].std
     for k, w in zip(("wx", "wy"), wind[:2], strict=True):
         assert abs(p[k] - w) < 3 * s[k] + 0.05, (k, p[k], s[k])
 

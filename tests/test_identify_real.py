@@ -19,8 +19,9 @@ import numpy as np
 import pytest
 
 from frisbee_gym.identify.data import FlightSet, flag_outliers, noise_level, noise_sigma, read_flights
-from frisbee_gym.identify.fit import COEFF_BOUNDS, fit_flights
+from frisbee_gym.identify.fit import fit_flights
 from frisbee_gym.identify.holdout import predict_flight
+from frisbee_gym.identify.params import COEFF_BOUNDS
 from frisbee_gym.identify.priors import parse_disc, parse_priors
 
 REAL = Path(__file__).parent / "data" / "shotshaper_throws.csv"

@@ -13,7 +13,8 @@ drag, a generic data-driven residual force), refit, and report. See docs/identif
 from .data import DataError, Flight, FlightSet, flag_outliers, noise_sigma, read_flights, write_flights
 from .diagnose import diagnose
 from .effects import EFFECT_NAMES, LIBRARY, Effect
-from .fit import FitResult, fit_flights
+from .fit import fit_flights
+from .result import FitResult
 from .select import Identification, Trial, identify
 from .synth import make_flights
 

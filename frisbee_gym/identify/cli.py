@@ -24,8 +24,8 @@ from frisbee_gym.physics import MODEL_NAMES
 from .camera import parse_camera
 from .data import DataError, read_flights
 from .effects import EFFECT_NAMES, parse_effects
-from .fit import parse_fit
 from .holdout import holdout_report
+from .params import parse_fit
 from .priors import parse_disc, parse_priors
 from .report import _clean as clean_json
 from .report import build_report, format_table, plot_residuals, write_report

@@ -28,7 +28,8 @@ from frisbee_gym.physics import PARAM_INDEX, normal_up
 
 from .data import FlightSet
 from .effects import Effect
-from .fit import FitResult, Problem
+from .problem import Problem
+from .result import FitResult
 
 AXES = ("drag", "lift", "side")
 

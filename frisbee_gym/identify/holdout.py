@@ -21,8 +21,11 @@ import numpy as np
 from frisbee_gym.physics import PARAM_INDEX, simulate_batch, thesis_to_public
 
 from .data import FlightSet, flag_outliers
-from .fit import COEFFICIENT_NAMES, FitResult, Problem, fit_flights
+from .fit import fit_flights
+from .params import COEFFICIENT_NAMES
 from .priors import Priors
+from .problem import Problem
+from .result import FitResult
 
 #: The parameter-matrix columns a held model fixes: coefficients, disc, air, wind (and its profile), extra force.
 HELD_COLUMNS = (*COEFFICIENT_NAMES, "mass", "Ia", "Id", "area", "diameter", "rho", "g",

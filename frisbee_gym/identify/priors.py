@@ -22,6 +22,8 @@ from dataclasses import dataclass, field
 
 from frisbee_gym.physics import Disc, get_model
 
+from .params import COEFF_TYPICAL, COEFFICIENT_NAMES
+
 #: Release-prior keys -> ((thesis 12-state index, sign from the public value), ...): height = -z_thesis,
 #: vz = -vz_thesis (the release's vertical speed, up > 0: a top view does not see it, and in a short
 #: window it trades against the height and the lift), spin = gammad (the thesis's spin rate; > 0
@@ -54,8 +56,6 @@ class Priors:
 
 def coefficient_prior(model: str, width: float = 1.0) -> dict[str, tuple[float, float]]:
     """Priors on all 10 coefficients centred on a preset, std = width x max(|value|, typical)."""
-    from .fit import COEFF_TYPICAL, COEFFICIENT_NAMES
-
     if not (math.isfinite(width) and width > 0):
         raise ValueError(f"prior width must be a positive number, got {width!r}")
     m = get_model(model)

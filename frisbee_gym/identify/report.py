@@ -12,15 +12,17 @@ import numpy as np
 from .data import FlightSet, noise_level, noise_sigma
 from .diagnose import residual_axes
 from .effects import LIBRARY, residual_effect
-from .fit import COEFFICIENT_NAMES, IC_NAMES, FitResult, Problem
 from .holdout import held_values
+from .params import COEFFICIENT_NAMES, IC_NAMES
+from .problem import Problem
+from .result import FitResult
 from .select import Identification
 
 
 def _effects_of(res: FitResult) -> tuple:
     out = []
     for name, v in res.effects.items():
-        out.append(LIBRARY[name] if name in LIBRARY else residual_effect(tuple(v["params"])))
+        out.append(LIBRARY[name] if name in LIBRARY else residual_effect(tuple(v.params)))
     return tuple(out)
 
 
@@ -75,9 +77,9 @@ def build_report(idn: Identification, model) -> dict:
     a, b, data = idn.after, idn.before, idn.data
     effects = {}
     for name, v in a.effects.items():
-        eff = LIBRARY[name] if name in LIBRARY else residual_effect(tuple(v["params"]))
-        effects[name] = {"params": v["params"], "std": v["std"], "units": dict(zip(eff.params, eff.units, strict=True)),
-                         "equation": eff.equation}
+        eff = LIBRARY[name] if name in LIBRARY else residual_effect(tuple(v.params))
+        effects[name] = {"params": v.params, "std": v.std, "wald": v.wald,
+                         "units": dict(zip(eff.params, eff.units, strict=True)), "equation": eff.equation}
     ics = []
     for i, f in enumerate(data.flights):
         ics.append({"flight": f.name, "t0": float(a.t0[i]),
@@ -87,10 +89,7 @@ def build_report(idn: Identification, model) -> dict:
     def diag(d):
         return {"white": d.white, "min_p": d.min_p, "p_threshold": d.p_threshold, "per_flight": d.per_flight}
 
-    rounds = []
-    for r in idn.rounds:
-        rounds.append({"round": r["round"], "ebic_current": r["ebic_current"],
-                       "candidates": r["candidates"], "signatures": r["signatures"]})
+    rounds = [r.record() for r in idn.rounds]
     rep = {
         # sqrt(mean over used samples of |model - measured|^2 over the coordinates observed there): 3-D for
         # full tracks, horizontal for a top view (plus the landing row's z)

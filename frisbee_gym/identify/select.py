@@ -1,25 +1,42 @@
 """Effect selection (:func:`identify`): find what the declared model lacks, add it, refit.
 
-Each round refits the promising candidate effects (the library's named
-effects and the generic residual force, whose terms a forward selection on the linearised signatures
-picks, SINDy-style) and keeps the one that lowers the extended Bayesian information criterion
+Each round refits the promising candidate effects (the library's named effects and the generic
+residual force, whose terms a forward selection on the linearised signatures picks, SINDy-style) and
+scores each fit with the extended Bayesian information criterion
 
     EBIC = n ln(SSR / n) + k ln n + 2 ln C,
 
 n the number of residuals, k the number of parameters, C the number of candidate models of that size
-considered (Chen & Chen 2008: guards against picking the best of many by chance; the generic residual
-must beat the best named effect by :data:`GENERIC_MARGIN`, "strong" evidence), provided a refit
-without it, started from the trial's solution, does not do as well (so an improvement that only came
-from converging better elsewhere brings in nothing). Rounds repeat until no candidate passes; the
-residual whiteness is reported before and after. Then a named effect may take the generic residual's
-place (within the margin), and a backward pass drops any added effect that the later ones made
-redundant (EBIC no higher without it). On data the declared model
-explains to the noise, no candidate gains more than chance and nothing is added.
+considered (Chen & Chen 2008: guards against picking the best of many by chance).
+
+Every decision has a stated margin, so that round-off cannot flip it (an identification whose outcome
+hangs on the last bits of a sum is not a result):
+
+* an effect is added only if it lowers EBIC by more than :data:`ADD_MARGIN` (Kass & Raftery 1995: a BIC
+  difference of 2-6 is "positive" evidence), and only if a refit *without* it, started from its
+  solution, does not come within that margin (an improvement that only came from converging better
+  elsewhere brings in nothing);
+* candidates whose EBIC lies within :data:`TIE_MARGIN` of the best are a tie, and a tie goes to the
+  simplest: a named effect before the generic residual, fewer parameters, then library order; the generic
+  residual (a catch-all of free terms) must beat the best named effect by :data:`GENERIC_MARGIN`
+  ("strong" evidence) to be chosen;
+* a candidate is refitted when its linearised chi^2 drop could pay its EBIC penalty and is at least
+  :data:`REFIT_FRACTION` of the best candidate's, not by rank, so that two near-equal scores do not
+  decide which one is tried;
+* sums over residuals are exactly rounded (:func:`math.fsum`), so the order of the flights does not
+  change a decision.
+
+Rounds repeat until no candidate passes. Then a named effect may take the generic residual's place
+(within the margin), and a backward pass drops any added effect that the later ones made redundant
+(EBIC no more than :data:`ADD_MARGIN` higher without it). On data the declared model explains to the
+noise, no candidate gains more than chance and nothing is added. Each round's record keeps the margin
+its decision was made by.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,33 +46,111 @@ from frisbee_gym.physics import Air, Disc
 from .data import FlightSet, flag_outliers, noise_sigma
 from .diagnose import Diagnostics, diagnose, forward_select, signature_scores
 from .effects import LIBRARY, Effect, residual_effect, residual_library
-from .fit import FitResult, Problem, fit_flights, parse_fit
+from .fit import fit_flights
+from .params import parse_fit
 from .priors import Priors
+from .problem import Problem
+from .result import FitResult
 
 #: EBIC units by which the generic residual must beat the best named effect to be chosen instead of it.
 GENERIC_MARGIN = 6.0
-
+#: EBIC units by which an added effect must lower the criterion (and beat the refit without it).
+ADD_MARGIN = 2.0
+#: Candidates within this many EBIC units of the best are tied; the simplest of them is chosen.
+TIE_MARGIN = 2.0
+#: A named candidate is refitted when its linearised chi^2 drop is at least this fraction of the best one's.
+REFIT_FRACTION = 0.25
 #: Evaluation cap when the final model's fit is continued because it ran out of evaluations.
 FINAL_MAX_NFEV = 300
+
+_ORDER = {name: k for k, name in enumerate(LIBRARY)}
+
+
+def _silent(_: str) -> None:
+    return None
+
+
+def ebic(ssr: float, n: int, k: int, n_models: int = 1) -> float:
+    """Extended BIC of a Gaussian least-squares fit (see the module docstring)."""
+    return n * math.log(max(ssr, 1e-300) / n) + k * math.log(n) + 2.0 * math.log(max(n_models, 1))
+
+
+@dataclass(frozen=True)
+class SelectionContext:
+    """What every fit of one identification shares: the data, the declared model and the user's knowledge.
+
+    Attributes:
+        data: the flights, outliers flagged.
+        model: the declared model (preset name or AeroModel).
+        fit: the coefficients fitted.
+        sigma: the data's per-axis noise (m).
+        disc: the disc (None: the thesis's Ultrastar).
+        air: the air (None: standard, still).
+        priors: Gaussian priors (None: none).
+        spin_guess: starting spin of a fresh start, rad/s.
+        progress: show progress bars.
+        say: callable taking a line of text.
+    """
+
+    data: FlightSet
+    model: object
+    fit: tuple[str, ...]
+    sigma: float
+    disc: Disc | None = None
+    air: Air | None = None
+    priors: Priors | None = None
+    spin_guess: float = 50.0
+    progress: bool = False
+    say: Callable[[str], None] = _silent
+
+    def fit_from(self, res: FitResult, effects, effect_start: dict, desc: str, **kw) -> FitResult:
+        """The fit with ``effects`` started from solution ``res`` (its initial conditions and coefficients)."""
+        return fit_flights(self.data, self.model, fit=self.fit, effects=tuple(effects),
+                           initial_thesis=res.initial_thesis, effect_start=effect_start, noise_m=self.sigma,
+                           coef_start=res.coefficients, progress=self.progress, desc=desc, disc=self.disc,
+                           air=self.air, priors=self.priors, **kw)
+
+    def fit_fresh(self, effects, effect_start: dict, desc: str) -> FitResult:
+        """The fit with ``effects`` staged from the data, coefficients at the declared values."""
+        return fit_flights(self.data, self.model, fit=self.fit, effects=tuple(effects), effect_start=effect_start,
+                           noise_m=self.sigma, progress=self.progress, desc=desc, spin_guess=self.spin_guess,
+                           disc=self.disc, air=self.air, priors=self.priors)
+
+    def problem_at(self, res: FitResult, effects, effect_start: dict) -> Problem:
+        """A Problem positioned at the solution ``res`` (u = 0 there)."""
+        return Problem(self.data, self.model, fit=self.fit, effects=tuple(effects),
+                       initial_thesis=res.initial_thesis, effect_start=effect_start, coef_start=res.coefficients,
+                       disc=self.disc, air=self.air, priors=self.priors, sigma=self.sigma)
+
+    def ebic_of(self, res: FitResult, n_models: int = 1) -> float:
+        """EBIC of a fit (its MAP cost: with priors, their rows count)."""
+        return ebic(res.cost, res.n_residuals, res.n_parameters, n_models)
 
 
 @dataclass
 class Trial:
-    """One candidate effect in one selection round."""
+    """One candidate effect in one selection round.
+
+    Attributes:
+        effect: its name (``residual`` for the generic residual).
+        score: the linearised chi^2 drop (:func:`.diagnose.signature_scores`; None for the generic residual).
+        refit: whether it was refitted (only promising candidates are).
+        res: the refit.
+        ebic: its EBIC (inf when not refitted).
+        cols: the generic residual's extra-force columns.
+        eff: the effect.
+        n_models: the number of candidate models of its size (EBIC's C).
+        wald: Wald statistic of its own parameters.
+    """
 
     effect: str
-    #: the linearised chi^2 drop (:func:`.diagnose.signature_scores`; None for the generic residual)
     score: float | None
-    #: whether it was refitted (only promising candidates are)
     refit: bool = False
     res: FitResult | None = None
     ebic: float = math.inf
-    #: the generic residual's extra-force columns
     cols: list[str] | None = None
     eff: Effect | None = None
-    #: the number of candidate models of its size (EBIC's C)
     n_models: int = 1
-    #: Wald statistic of its own parameters
     wald: float | None = None
 
     def record(self) -> dict:
@@ -64,15 +159,61 @@ class Trial:
             return {"score": self.score}
         return {"score": self.score, "ebic": self.ebic, "cols": self.cols, "wald": self.wald}
 
+    def simplicity(self) -> tuple[int, int, int]:
+        """The tie-break key: named before generic, fewer parameters, library order."""
+        k = self.eff.k if self.eff is not None else 0
+        return (self.effect == "residual", k, _ORDER.get(self.effect, len(_ORDER)))
 
-def ebic(ssr: float, n: int, k: int, n_models: int = 1) -> float:
-    """Extended BIC of a Gaussian least-squares fit (see the module docstring)."""
-    return n * math.log(max(ssr, 1e-300) / n) + k * math.log(n) + 2.0 * math.log(max(n_models, 1))
+
+@dataclass(frozen=True)
+class SelectionRound:
+    """One round of the forward selection.
+
+    Attributes:
+        round: its number, from 1.
+        ebic_current: EBIC of the model it started from.
+        trials: the candidates, refitted or not.
+        signatures: the linearised scores of every candidate (:func:`.diagnose.signature_scores`).
+        chosen: the effect added, or None.
+        margin: EBIC units by which the decision was made: for an addition, how far the chosen effect's
+            EBIC lay below ``ebic_current - ADD_MARGIN`` (and below the null refit's); for a stop, how
+            far the best candidate lay above it (inf when nothing was refitted).
+        note: why it stopped or what it added, in words.
+    """
+
+    round: int
+    ebic_current: float
+    trials: tuple[Trial, ...]
+    signatures: dict
+    chosen: str | None
+    margin: float
+    note: str
+
+    def record(self) -> dict:
+        """The report's form (docs/identify.md, "Report")."""
+        return {"round": self.round, "ebic_current": self.ebic_current,
+                "candidates": {t.effect: t.record() for t in self.trials}, "signatures": self.signatures,
+                "chosen": self.chosen, "decision_margin": self.margin, "note": self.note}
 
 
 @dataclass
 class Identification:
-    """What :func:`identify` found."""
+    """What :func:`identify` found.
+
+    Attributes:
+        before: the best fit of the declared model the loop found.
+        after: the final model's fit (= before when nothing was added).
+        effects_added: the effects of the final model, in the order they were added.
+        data: the flights, outliers flagged.
+        sigma_m: the data's per-axis noise (m).
+        diagnostics_before: residual diagnostics of ``before``.
+        diagnostics_after: residual diagnostics of ``after``.
+        rounds: the forward selection's rounds.
+        model: the declared model's name.
+        fit: the coefficients fitted.
+        dropped: effects the swap and backward pass removed again, in order: ``{"effect", "ebic_with",
+            "ebic_without"}`` (and ``"replaced_by"`` for a swap).
+    """
 
     before: FitResult
     after: FitResult
@@ -81,12 +222,31 @@ class Identification:
     sigma_m: float
     diagnostics_before: Diagnostics
     diagnostics_after: Diagnostics
-    rounds: list[dict]
+    rounds: list[SelectionRound]
     model: str
     fit: tuple[str, ...]
-    #: effects the swap and backward pass removed again, in order: ``{"effect", "ebic_with", "ebic_without"}``
-    #: (and ``"replaced_by"`` for a swap)
     dropped: list[dict] = field(default_factory=list)
+
+
+@dataclass
+class _State:
+    """The loop's current model: its fit, its effects, and their parameters as the next start."""
+
+    current: FitResult
+    chosen: list[tuple[str, Effect]] = field(default_factory=list)
+    declared: list[FitResult] = field(default_factory=list)
+
+    @property
+    def names(self) -> list[str]:
+        return [n for n, _ in self.chosen]
+
+    @property
+    def effects(self) -> tuple[Effect, ...]:
+        return tuple(e for _, e in self.chosen)
+
+    @property
+    def start(self) -> dict[str, dict[str, float]]:
+        return self.current.effect_start()
 
 
 def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[str, ...] | None = None,
@@ -97,261 +257,290 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
     Args:
         data: measured flights.
         model: the declared model (preset name or AeroModel) the fit starts from.
-        fit: coefficient subset (see :func:`.fit.parse_fit`).
+        fit: coefficient subset (see :func:`.params.parse_fit`).
         effects: ``None`` = automatic selection from the whole library; ``()`` = none; a tuple of names
             = add exactly these (no selection).
         max_rounds: at most this many effects are added automatically.
+        progress: show progress bars.
         log: callable taking a line of text (progress messages), or None.
         spin_guess: starting spin, rad/s (clockwise from above > 0).
         disc: the disc's mass properties and size (default the thesis's Ultrastar).
         air: density, gravity (and a known wind, held).
         priors: Gaussian priors on coefficients and releases: every fit is then a MAP estimate.
+
+    Returns:
+        An :class:`Identification`.
     """
-    say = log or (lambda s: None)
-    fit_t = parse_fit(fit)
+    say = log or _silent
     data = flag_outliers(data)
     n_out = sum(int(o.sum()) for o in data.outliers)
     sigma = max(noise_sigma(data, data.outliers), 1e-5)
     say(f"{data.n_flights} flights, {data.n_samples} samples, {n_out} outliers flagged, "
         f"noise {1e3 * sigma:.2f} mm per axis (from the data)")
-    opts = {"disc": disc, "air": air, "priors": priors}
-    base = declared_fit(data, model, fit_t, sigma, opts, spin_guess=spin_guess, progress=progress, say=say)
-    current, added, rounds, dropped = base, [], [], []
-    best_declared = [base]  # every fit of the declared model the loop makes; "before" is the best
-    start: dict[str, dict[str, float]] = {}
-
-    def refit(names_cols: list[tuple[str, Effect]], desc: str) -> FitResult:
-        # two starts: warm (the current solution) and fresh (staged from the data, coefficients at the
-        # declared values): a large effect can leave the warm start in the wrong basin
-        effs = tuple(e for _, e in names_cols)
-        warm = fit_flights(data, model, fit=fit_t, effects=effs, initial_thesis=current.initial_thesis,
-                           effect_start=start, noise_m=sigma, progress=progress, desc=desc + " (warm)",
-                           coef_start=current.coefficients, **opts)
-        if warm.ssr / warm.n_residuals < 1.5 * sigma ** 2:  # at the noise already
-            return warm
-        fresh = fit_flights(data, model, fit=fit_t, effects=effs, effect_start=start, noise_m=sigma,
-                            progress=progress, desc=desc + " (fresh)", spin_guess=spin_guess, **opts)
-        return warm if warm.cost <= fresh.cost else fresh
-
-    chosen: list[tuple[str, Effect]] = []
+    ctx = SelectionContext(data=data, model=model, fit=parse_fit(fit), sigma=sigma, disc=disc, air=air,
+                           priors=priors, spin_guess=spin_guess, progress=progress, say=say)
+    base = declared_fit(ctx)
+    state = _State(current=base, declared=[base])
+    rounds: list[SelectionRound] = []
+    dropped: list[dict] = []
     if effects is not None:
-        for name in effects:
-            if name == "residual":
-                prob, u = _problem_of(opts, sigma, current, data, model, fit_t, chosen, start)
-                cols = residual_library(fit_t)
-                cand = {c: residual_effect((c,)) for c in cols}
-                _, by_col, r = signature_scores(prob, u, cand, sigma)
-                sel = forward_select(by_col, r, cols, len(r), sigma) or list(cols[:0])
-                if sel:
-                    chosen.append(("residual", residual_effect(tuple(sel))))
-            else:
-                chosen.append((name, LIBRARY[name]))
-        if chosen:
-            current = refit(chosen, "with " + ",".join(n for n, _ in chosen))
-            added = [n for n, _ in chosen]
+        _declared_effects(ctx, state, effects)
     else:
         for rnd in range(max_rounds):
-            left = {n: e for n, e in LIBRARY.items() if n not in [c for c, _ in chosen]
-                    and not any(e.conflicts(c) for _, c in chosen)}
-            gen_cols = residual_library(fit_t) if "residual" not in [c for c, _ in chosen] else ()
-            cands = dict(left)
-            cands.update({c: residual_effect((c,)) for c in gen_cols})
-            if not cands:
+            r = selection_round(ctx, state, rnd + 1)
+            if r is None:
                 break
-            prob, u = _problem_of(opts, sigma, current, data, model, fit_t, chosen, start)
-            scores, by_col, r = signature_scores(prob, u, cands, sigma)
-            n = len(r)
-            k0 = current.n_parameters
-            e0 = ebic(current.cost, n, k0)
-            trials = []
-            n_models = len(left) + (1 if gen_cols else 0)
-            # refit only the two named candidates with the largest linearised chi^2 drop, and only if
-            # that drop could pay the EBIC penalty (with a margin for the linearisation)
-            ranked = sorted(left, key=lambda nm: -scores[nm]["score"])
-            gen_sel = forward_select(by_col, r, gen_cols, n, sigma) if gen_cols else []
-            for name in ranked:
-                e = left[name]
-                if scores[name]["score"] < 0.5 * (e.k * math.log(n)) or name not in ranked[:2]:
-                    trials.append(Trial(effect=name, score=scores[name]["score"]))
-                    continue
-                res = refit([*chosen, (name, e)], f"+{name}")
-                trials.append(Trial(effect=name, score=scores[name]["score"], refit=True, res=res,
-                                    ebic=ebic(res.cost, n, res.n_parameters, n_models), eff=e, n_models=n_models))
-            if gen_cols:
-                sel = gen_sel
-                A = np.stack([by_col[c] for c in sel], axis=1) if sel else None
-                gen_drop = (float(r @ r) - float(np.sum((r - A @ np.linalg.lstsq(A, r, rcond=1e-10)[0]) ** 2))
-                            ) / sigma ** 2 if sel else 0.0
-                top_named = max([scores[nm]["score"] for nm in left] or [0.0])
-                if sel and (gen_drop > top_named or not any(t.refit for t in trials)):
-                    eff = residual_effect(tuple(sel))
-                    res = refit([*chosen, ("residual", eff)], "+residual")
-                    nm = math.comb(len(gen_cols), len(sel)) * n_models
-                    trials.append(Trial(effect="residual", score=None, refit=True, res=res,
-                                        ebic=ebic(res.cost, n, res.n_parameters, nm), cols=sel, eff=eff, n_models=nm))
-            # A candidate can lose only because its fit stopped in a worse basin (the warm and fresh
-            # starts both missed). Refit every other candidate once more from the leader's solution
-            # (its initial conditions and coefficients), so the comparison is between effects, not
-            # between optimiser runs; keep whichever of its fits is better.
-            fitted = [t for t in trials if t.refit]
-            if len(fitted) > 1:
-                lead = min(fitted, key=lambda t: t.ebic)
-                for t in fitted:
-                    if t is lead:
-                        continue
-                    again = _refit_from(opts, lead.res, data, model, fit_t, sigma,
-                                        (*(e for _, e in chosen), t.eff), start, progress,
-                                        f"+{t.effect} (from the leader's solution)")
-                    if again.cost < t.res.cost:
-                        t.res = again
-                        t.ebic = ebic(again.cost, n, again.n_parameters, t.n_models)
-            for t in trials:  # Wald statistic of the effect's own parameters, for the report
-                if t.refit:
-                    v = t.res.effects.get(t.effect, {"params": {}, "std": {}})
-                    t.wald = sum((v["params"][q] / max(v["std"][q], 1e-300)) ** 2 for q in v["params"])
-            fitted = [t for t in trials if t.refit]
-            best = min(fitted, key=lambda t: t.ebic) if fitted else None
-            if best is not None and best.effect == "residual":
-                # the generic residual is a catch-all of free terms: it displaces a named (physical,
-                # one- to three-parameter) effect only on strong evidence, an EBIC lower by more than
-                # GENERIC_MARGIN (Kass & Raftery 1995: a BIC difference of 6-10 is "strong")
-                named = [t for t in fitted if t.effect != "residual"]
-                rival = min(named, key=lambda t: t.ebic) if named else None
-                if rival is not None and rival.ebic < best.ebic + GENERIC_MARGIN:
-                    best = rival
-            if best is not None and best.ebic < e0:
-                # likelihood-ratio check against a refit WITHOUT the effect from the trial's solution: an
-                # improvement that only came from converging better elsewhere must not bring in an effect
-                null = _refit_from(opts, best.res, data, model, fit_t, sigma, (e for _, e in chosen), start,
-                                   progress, "null check")
-                if not chosen:
-                    best_declared.append(null)
-                e_null = ebic(null.cost, n, null.n_parameters)
-                if e_null <= best.ebic:
-                    say(f"round {rnd + 1}: {best.effect} only helped convergence (EBIC without it "
-                        f"{e_null:.1f}); kept the better fit without it")
-                    if null.cost < current.cost:
-                        current = null
-                    best = None
-            rounds.append({
-                "round": rnd + 1, "ebic_current": e0,
-                "candidates": {t.effect: t.record() for t in trials},
-                "signatures": scores,
-            })
-            if best is None or best.ebic >= e0:
-                say(f"round {rnd + 1}: no candidate lowers EBIC; stop")
+            rounds.append(r)
+            say(r.note)
+            if r.chosen is None:
                 break
-            name = best.effect
-            eff = best.eff if best.eff is not None else LIBRARY.get(name)
-            chosen.append((name, eff))
-            current = best.res
-            added.append(name)
-            start = {k: dict(v["params"]) for k, v in current.effects.items()}
-            say(f"round {rnd + 1}: added {name} (EBIC {e0:.1f} -> {best.ebic:.1f}), "
-                f"rms {1e3 * current.rms_m:.2f} mm")
-        current, chosen, dropped = _backward(opts, data, model, fit_t, sigma, current, chosen, start, progress, say)
-        added = [name for name, _ in chosen]
-    if (added or effects is not None) and not current.success:
-        # the final model's fit ran out of evaluations (LM crawling along a valley): continue it from where
-        # it stopped, with a larger cap, so the reported values and their std are those of a minimum
-        more = _refit_from(opts, current, data, model, fit_t, sigma, (e for _, e in chosen),
-                           {k: dict(v["params"]) for k, v in current.effects.items()}, progress,
-                           "final fit, continued", max_nfev=FINAL_MAX_NFEV)
-        if more.cost <= current.cost:
-            say(f"final fit continued: chi^2 {current.cost / sigma ** 2:.1f} -> {more.cost / sigma ** 2:.1f} "
-                f"({more.message})")
-            current = more
+        dropped = _backward(ctx, state)
+    if (state.chosen or effects is not None) and not state.current.success:
+        _continue_final(ctx, state)
     # "before" is the best fit of the declared model the loop found (a null check can beat the first
     # one); with nothing added, that fit is also "after", so that before = after
-    base = min(best_declared, key=lambda r: r.cost)
-    if not chosen and base.cost < current.cost:
-        current = base
-    diag0 = diagnose(base, data, sigma=sigma)
-    diag1 = diagnose(current, data, sigma=sigma)
-    return Identification(before=base, after=current, effects_added=added, data=data, sigma_m=sigma,
-                          diagnostics_before=diag0, diagnostics_after=diag1, rounds=rounds,
-                          model=model if isinstance(model, str) else model.name, fit=fit_t, dropped=dropped)
+    before = min(state.declared, key=lambda r: r.cost)
+    if not state.chosen and before.cost < state.current.cost:
+        state.current = before
+    return Identification(before=before, after=state.current, effects_added=state.names, data=data, sigma_m=sigma,
+                          diagnostics_before=diagnose(before, data, sigma=sigma),
+                          diagnostics_after=diagnose(state.current, data, sigma=sigma), rounds=rounds,
+                          model=model if isinstance(model, str) else model.name, fit=ctx.fit, dropped=dropped)
 
 
-def declared_fit(data: FlightSet, model, fit_t: tuple[str, ...], sigma: float, opts: dict, *,
-                 spin_guess: float = 50.0, progress: bool = False, say=None) -> FitResult:
+def declared_fit(ctx: SelectionContext) -> FitResult:
     """The declared model's first fit (:func:`.fit.fit_flights`' staged start, or its continuation over
     the time horizon for long flights)."""
-    say = say or (lambda s: None)
-    res = fit_flights(data, model, fit=fit_t, noise_m=sigma, progress=progress, desc="declared model",
-                      spin_guess=spin_guess, **opts)
-    say(f"declared model: rms {1e3 * res.rms_m:.2f} mm ({res.nfev} evaluations, {res.wall_s:.1f} s)")
+    res = ctx.fit_fresh((), {}, "declared model")
+    ctx.say(f"declared model: rms {1e3 * res.rms_m:.2f} mm ({res.nfev} evaluations, {res.wall_s:.1f} s)")
     return res
 
 
-def _refit_from(opts: dict, res: FitResult, data, model, fit_t, sigma, effects, effect_start, progress, desc,
-                **kw) -> FitResult:
-    """The fit with ``effects`` started from solution ``res`` (its initial conditions and coefficients);
-    ``opts`` (disc, air, priors) and ``kw`` go to :func:`.fit.fit_flights`."""
-    return fit_flights(data, model, fit=fit_t, effects=tuple(effects), initial_thesis=res.initial_thesis,
-                       effect_start=effect_start, noise_m=sigma, coef_start=res.coefficients, progress=progress,
-                       desc=desc, **opts, **kw)
+def _refit(ctx: SelectionContext, state: _State, chosen: list[tuple[str, Effect]], desc: str) -> FitResult:
+    """The model ``chosen`` from two starts: warm (the current solution) and fresh (staged from the data,
+    coefficients at the declared values), since a large effect can leave the warm start in the wrong
+    basin; the lower cost is kept. A warm fit already at the noise needs no second start."""
+    effs = tuple(e for _, e in chosen)
+    warm = ctx.fit_from(state.current, effs, state.start, desc + " (warm)")
+    if warm.ssr / warm.n_residuals < 1.5 * ctx.sigma ** 2:
+        return warm
+    fresh = ctx.fit_fresh(effs, state.start, desc + " (fresh)")
+    return warm if warm.cost <= fresh.cost else fresh
 
 
-def _backward(opts, data, model, fit_t, sigma, current, chosen, start, progress, say):
-    """After the forward rounds. First a swap: if the generic residual was chosen, each unchosen named
-    effect is fitted in its place, and the best one replaces it when its EBIC is within
-    :data:`GENERIC_MARGIN` of the residual's (the same preference as in the rounds, for named effects
-    whose linearised score had ranked them out of a refit). Then backward elimination: an effect added
-    early can be made redundant by later ones (a generic side force, then the named magnus force that
-    explains it). Refit without each added effect in turn, from the current solution; drop the one whose
-    removal gives the lowest EBIC if that is no higher than with it; repeat while two or more remain."""
+def _declared_effects(ctx: SelectionContext, state: _State, names: tuple[str, ...]) -> None:
+    """``effects=`` given: add exactly these (the generic residual's terms by forward selection)."""
+    chosen: list[tuple[str, Effect]] = []
+    for name in names:
+        if name != "residual":
+            chosen.append((name, LIBRARY[name]))
+            continue
+        prob = ctx.problem_at(state.current, tuple(e for _, e in chosen), state.start)
+        cols = residual_library(ctx.fit)
+        _, by_col, r = signature_scores(prob, np.zeros(prob.n_u), {c: residual_effect((c,)) for c in cols}, ctx.sigma)
+        sel = forward_select(by_col, r, cols, len(r), ctx.sigma)
+        if sel:
+            chosen.append(("residual", residual_effect(tuple(sel))))
+    if chosen:
+        state.current = _refit(ctx, state, chosen, "with " + ",".join(n for n, _ in chosen))
+        state.chosen = chosen
+
+
+def _candidates(ctx: SelectionContext, state: _State) -> tuple[dict[str, Effect], tuple[str, ...]]:
+    """The named effects not yet in the model nor in conflict with it, and the generic residual's terms."""
+    left = {n: e for n, e in LIBRARY.items() if n not in state.names
+            and not any(e.conflicts(c) for c in state.effects)}
+    gen_cols = residual_library(ctx.fit) if "residual" not in state.names else ()
+    return left, gen_cols
+
+
+def _named_trials(ctx: SelectionContext, state: _State, left: dict[str, Effect], scores: dict, n: int,
+                  n_models: int) -> list[Trial]:
+    """Refit each named candidate whose linearised drop could pay half its EBIC penalty and is at least
+    :data:`REFIT_FRACTION` of the best named candidate's."""
+    top = max([scores[nm]["score"] for nm in left] or [0.0])
+    trials = []
+    for name, e in left.items():
+        s = scores[name]["score"]
+        if s < 0.5 * e.k * math.log(n) or s < REFIT_FRACTION * top:
+            trials.append(Trial(effect=name, score=s))
+            continue
+        res = _refit(ctx, state, [*state.chosen, (name, e)], f"+{name}")
+        trials.append(Trial(effect=name, score=s, refit=True, res=res, ebic=ctx.ebic_of(res, n_models), eff=e,
+                            n_models=n_models))
+    return trials
+
+
+def _generic_trial(ctx: SelectionContext, state: _State, by_col: dict, r: np.ndarray, gen_cols, top_named: float,
+                   any_refit: bool, n_models: int) -> Trial | None:
+    """The generic residual, if its forward-selected terms explain more than the best named effect (or
+    no named effect was refitted)."""
+    sel = forward_select(by_col, r, gen_cols, len(r), ctx.sigma)
+    if not sel:
+        return None
+    A = np.stack([by_col[c] for c in sel], axis=1)
+    fitted = A @ np.linalg.lstsq(A, r, rcond=1e-10)[0]
+    drop = (math.fsum(r * r) - math.fsum((r - fitted) ** 2)) / ctx.sigma ** 2
+    if not (drop > top_named or not any_refit):
+        return None
+    eff = residual_effect(tuple(sel))
+    res = _refit(ctx, state, [*state.chosen, ("residual", eff)], "+residual")
+    nm = math.comb(len(gen_cols), len(sel)) * n_models
+    return Trial(effect="residual", score=None, refit=True, res=res, ebic=ctx.ebic_of(res, nm), cols=sel, eff=eff,
+                 n_models=nm)
+
+
+def _cross_start(ctx: SelectionContext, state: _State, fitted: list[Trial]) -> None:
+    """A candidate can lose only because its fit stopped in a worse basin (the warm and fresh starts both
+    missed). Refit every other candidate once more from the leader's solution, so the comparison is
+    between effects, not between optimiser runs; keep whichever of its fits is better."""
+    if len(fitted) < 2:
+        return
+    lead = min(fitted, key=lambda t: (t.ebic, t.simplicity()))
+    for t in fitted:
+        if t is lead:
+            continue
+        again = ctx.fit_from(lead.res, (*state.effects, t.eff), state.start,
+                             f"+{t.effect} (from the leader's solution)")
+        if again.cost < t.res.cost:
+            t.res = again
+            t.ebic = ctx.ebic_of(again, t.n_models)
+
+
+def _pick(fitted: list[Trial]) -> Trial | None:
+    """The best refitted candidate: among those within :data:`TIE_MARGIN` of the lowest EBIC, the simplest;
+    the generic residual only if it beats the best named effect by :data:`GENERIC_MARGIN`."""
+    if not fitted:
+        return None
+    named = [t for t in fitted if t.effect != "residual"]
+    generic = [t for t in fitted if t.effect == "residual"]
+    best_named = None
+    if named:
+        low = min(t.ebic for t in named)
+        best_named = min((t for t in named if t.ebic <= low + TIE_MARGIN), key=Trial.simplicity)
+    if generic and (best_named is None or generic[0].ebic < best_named.ebic - GENERIC_MARGIN):
+        return generic[0]
+    return best_named
+
+
+def selection_round(ctx: SelectionContext, state: _State, number: int) -> SelectionRound | None:
+    """One round: score every candidate at the current solution, refit the promising ones, pick one,
+    check it against a refit without it, and add it if it pays by :data:`ADD_MARGIN`. Returns None when
+    no candidate is left."""
+    left, gen_cols = _candidates(ctx, state)
+    cands: dict[str, Effect] = dict(left)
+    cands.update({c: residual_effect((c,)) for c in gen_cols})
+    if not cands:
+        return None
+    prob = ctx.problem_at(state.current, state.effects, state.start)
+    scores, by_col, r = signature_scores(prob, np.zeros(prob.n_u), cands, ctx.sigma)
+    n = len(r)
+    e0 = ctx.ebic_of(state.current)
+    n_models = len(left) + (1 if gen_cols else 0)
+    trials = _named_trials(ctx, state, left, scores, n, n_models)
+    if gen_cols:
+        top_named = max([scores[nm]["score"] for nm in left] or [0.0])
+        g = _generic_trial(ctx, state, by_col, r, gen_cols, top_named, any(t.refit for t in trials), n_models)
+        if g is not None:
+            trials.append(g)
+    fitted = [t for t in trials if t.refit]
+    _cross_start(ctx, state, fitted)
+    for t in fitted:  # Wald statistic of the effect's own parameters, for the report
+        t.wald = t.res.effects[t.effect].wald if t.effect in t.res.effects else 0.0
+    best = _pick(fitted)
+    sig = dict(scores)
+    if best is None:
+        return SelectionRound(round=number, ebic_current=e0, trials=tuple(trials), signatures=sig, chosen=None,
+                              margin=math.inf, note=f"round {number}: no candidate worth a refit; stop")
+    gain = e0 - best.ebic - ADD_MARGIN
+    if gain <= 0:
+        return SelectionRound(round=number, ebic_current=e0, trials=tuple(trials), signatures=sig, chosen=None,
+                              margin=-gain, note=f"round {number}: no candidate lowers EBIC by more than "
+                              f"{ADD_MARGIN:g} (best {best.effect}: {e0:.1f} -> {best.ebic:.1f}); stop")
+    # likelihood-ratio check against a refit WITHOUT the effect from the trial's solution
+    null = ctx.fit_from(best.res, state.effects, state.start, "null check")
+    if not state.chosen:
+        state.declared.append(null)
+    e_null = ctx.ebic_of(null)
+    over_null = e_null - best.ebic - ADD_MARGIN
+    if over_null <= 0:
+        if null.cost < state.current.cost:
+            state.current = null
+        return SelectionRound(round=number, ebic_current=e0, trials=tuple(trials), signatures=sig, chosen=None,
+                              margin=-over_null, note=f"round {number}: {best.effect} only helped convergence "
+                              f"(EBIC without it {e_null:.1f}, with it {best.ebic:.1f}); kept the better fit "
+                              "without it; stop")
+    state.chosen.append((best.effect, best.eff))
+    state.current = best.res
+    return SelectionRound(round=number, ebic_current=e0, trials=tuple(trials), signatures=sig, chosen=best.effect,
+                          margin=min(gain, over_null), note=f"round {number}: added {best.effect} (EBIC {e0:.1f} "
+                          f"-> {best.ebic:.1f}, margin {min(gain, over_null):.1f}), rms {1e3 * best.res.rms_m:.2f} mm")
+
+
+def _continue_final(ctx: SelectionContext, state: _State) -> None:
+    """The final model's fit ran out of evaluations (LM crawling along a valley): continue it from where
+    it stopped, with a larger cap, so the reported values and their std are those of a minimum."""
+    more = ctx.fit_from(state.current, state.effects, state.start, "final fit, continued",
+                        max_nfev=FINAL_MAX_NFEV)
+    if more.cost <= state.current.cost:
+        ctx.say(f"final fit continued: chi^2 {state.current.cost / ctx.sigma ** 2:.1f} -> "
+                f"{more.cost / ctx.sigma ** 2:.1f} ({more.message})")
+        state.current = more
+
+
+def _swap_generic(ctx: SelectionContext, state: _State) -> dict | None:
+    """If the generic residual was chosen, fit each unchosen named effect in its place (its linearised
+    score may have ranked it out of a refit, or it lost by less than the margin); the best one replaces
+    it when its EBIC is within :data:`GENERIC_MARGIN` of the residual's."""
+    names = state.names
+    if "residual" not in names:
+        return None
+    i = names.index("residual")
+    e_cur = ctx.ebic_of(state.current)
+    swap = None
+    for name, eff in LIBRARY.items():
+        trial = state.chosen[:i] + [(name, eff)] + state.chosen[i + 1:]
+        if name in names or any(eff.conflicts(c) for _, c in trial if c is not eff):
+            continue
+        res = ctx.fit_from(state.current, (e for _, e in trial), state.start, f"residual -> {name}")
+        e_s = ctx.ebic_of(res)
+        if e_s < e_cur + GENERIC_MARGIN and (swap is None or e_s < swap[0] - TIE_MARGIN):
+            swap = (e_s, name, trial, res)
+    if swap is None:
+        return None
+    e_s, name, trial, res = swap
+    ctx.say(f"swap: {name} in place of the generic residual (EBIC {e_cur:.1f} -> {e_s:.1f}), "
+            f"rms {1e3 * res.rms_m:.2f} mm")
+    state.chosen, state.current = trial, res
+    return {"effect": "residual", "ebic_with": e_cur, "ebic_without": e_s, "replaced_by": name}
+
+
+def _backward(ctx: SelectionContext, state: _State) -> list[dict]:
+    """After the forward rounds: the swap (:func:`_swap_generic`), then backward elimination. An effect
+    added early can be made redundant by later ones (a generic side force, then the named magnus force
+    that explains it). Refit without each added effect in turn, from the current solution; drop the one
+    whose removal gives the lowest EBIC if that is no more than :data:`ADD_MARGIN` higher than with it;
+    repeat while two or more remain."""
     dropped = []
-    names = [c for c, _ in chosen]
-    if "residual" in names:
-        # the generic residual was chosen while some named effect was never refitted (its linearised score
-        # ranked it out) or lost by less than the margin: try each unchosen named effect in its place
-        i = names.index("residual")
-        n = current.n_residuals
-        e_cur = ebic(current.cost, n, current.n_parameters)
-        swap = None
-        for name, eff in LIBRARY.items():
-            trial = chosen[:i] + [(name, eff)] + chosen[i + 1:]
-            if name in names or any(eff.conflicts(c) for _, c in trial if c is not eff):
-                continue
-            res = _refit_from(opts, current, data, model, fit_t, sigma, (e for _, e in trial), start, progress,
-                              f"residual -> {name}")
-            e_s = ebic(res.cost, n, res.n_parameters)
-            if e_s < e_cur + GENERIC_MARGIN and (swap is None or e_s < swap[0]):
-                swap = (e_s, name, trial, res)
-        if swap is not None:
-            e_s, name, trial, res = swap
-            say(f"swap: {name} in place of the generic residual (EBIC {e_cur:.1f} -> {e_s:.1f}), "
-                f"rms {1e3 * res.rms_m:.2f} mm")
-            dropped.append({"effect": "residual", "ebic_with": e_cur, "ebic_without": e_s, "replaced_by": name})
-            chosen = trial
-            current = res
-    while len(chosen) >= 2:
-        n = current.n_residuals
-        e_full = ebic(current.cost, n, current.n_parameters)
+    swap = _swap_generic(ctx, state)
+    if swap is not None:
+        dropped.append(swap)
+    while len(state.chosen) >= 2:
+        e_full = ctx.ebic_of(state.current)
         best = None
-        for i, (name, _) in enumerate(chosen):
-            rest = chosen[:i] + chosen[i + 1:]
-            res = _refit_from(opts, current, data, model, fit_t, sigma, (e for _, e in rest), start, progress,
-                              f"-{name}")
-            e_r = ebic(res.cost, n, res.n_parameters)
-            if e_r <= e_full and (best is None or e_r < best[0]):
+        for i, (name, _) in enumerate(state.chosen):
+            rest = state.chosen[:i] + state.chosen[i + 1:]
+            res = ctx.fit_from(state.current, (e for _, e in rest), state.start, f"-{name}")
+            e_r = ctx.ebic_of(res)
+            if e_r <= e_full + ADD_MARGIN and (best is None or e_r < best[0]):
                 best = (e_r, i, res)
         if best is None:
             break
         e_r, i, res = best
-        name = chosen[i][0]
-        say(f"backward: dropped {name} (EBIC {e_full:.1f} -> {e_r:.1f} without it), rms {1e3 * res.rms_m:.2f} mm")
+        name = state.chosen[i][0]
+        ctx.say(f"backward: dropped {name} (EBIC {e_full:.1f} -> {e_r:.1f} without it), "
+                f"rms {1e3 * res.rms_m:.2f} mm")
         dropped.append({"effect": name, "ebic_with": e_full, "ebic_without": e_r})
-        chosen = chosen[:i] + chosen[i + 1:]
-        current = res
-    return current, chosen, dropped
-
-
-def _problem_of(opts: dict, sigma: float, res: FitResult, data: FlightSet, model, fit_t, chosen, start
-                ) -> tuple[Problem, np.ndarray]:
-    """A Problem positioned at the solution ``res`` (u = 0 there)."""
-    prob = Problem(data, model, fit=fit_t, effects=tuple(e for _, e in chosen), initial_thesis=res.initial_thesis,
-                   effect_start=start, coef_start=res.coefficients, disc=opts.get("disc"), air=opts.get("air"),
-                   priors=opts.get("priors"), sigma=sigma)
-    return prob, np.zeros(prob.n_u)
+        state.chosen = state.chosen[:i] + state.chosen[i + 1:]
+        state.current = res
+    return dropped
