@@ -38,10 +38,65 @@ def held_values(res: FitResult) -> dict[str, float]:
     return {c: float(res.params[0, PARAM_INDEX[c]]) for c in HELD_COLUMNS}
 
 
+#: Changes (m/s, up > 0) of the vertical release speed from which each held-out window is fitted again: a
+#: short window of a top view does not see the vertical motion, and a fit from one start picks it by
+#: round-off (the real drives: 1.5 m climbing at 11.6 m/s or 2.4 m sinking at 2.9 m/s, 64.9 or 58.0 mm).
+VZ_STARTS = (0.0, -4.0, 4.0, 8.0)
+#: Window fits whose MAP chi^2 lies within this of the best one's fit the window equally well; the spread of
+#: their landings is what the window leaves undetermined.
+EQUIVALENT_CHI2 = 4.0
+
+
+def _window_fits(one: FlightSet, model, vals: dict[str, float], *, window_s: float, sigma: float, disc, air,
+                 priors: Priors | None, spin_guess: float) -> list:
+    """The held-out flight's initial conditions fitted on its window, from the staged start and from that
+    start's solution with its vertical speed changed by each of :data:`VZ_STARTS`."""
+    kw = dict(fit=(), coef_start=vals, noise_m=sigma, disc=disc, air=air, priors=priors, horizon=window_s)
+    first = fit_flights(one, model, spin_guess=spin_guess, **kw)
+    fits = [first]
+    for dvz in VZ_STARTS[1:]:
+        s = first.initial_thesis.copy()
+        s[:, 5] -= dvz  # thesis vz is down
+        fits.append(fit_flights(one, model, initial_thesis=s, **kw))
+    return fits
+
+
+def _landing(ic: FitResult, full: Problem):
+    """Where and when the held model flown from ``ic``'s initial conditions reaches the ground."""
+    params = np.repeat(full.base[None, :], 1, axis=0)
+    return simulate_batch(thesis_to_public(ic.initial_thesis), model=full.model, params=params, t_end=30.0,
+                          ground=True, rtol=full.rtol, atol=full.atol)
+
+
 def predict_flight(res: FitResult, held: FlightSet, model, *, window_s: float, sigma: float, disc=None,
                    air=None, priors: Priors | None = None, spin_guess: float = 50.0) -> list[dict]:
-    """Fit each held-out flight's initial conditions on its first ``window_s`` s with the model of
-    ``res`` held, predict the rest; one dict per flight (see the module docstring)."""
+    """Predict each held-out flight from its first seconds with the model of ``res`` held.
+
+    Each flight's initial conditions are fitted on its first ``window_s`` s from several starts
+    (:data:`VZ_STARTS`); the best window fit predicts the rest. The window fits within
+    :data:`EQUIVALENT_CHI2` of it fit the window equally well, and their landings' spread says how well
+    the window determines the landing.
+
+    Args:
+        res: the fit whose model is held.
+        held: the held-out flights.
+        model: the declared model (preset name or AeroModel).
+        window_s: seconds of each flight used to fit its initial conditions.
+        sigma: the per-axis noise (m).
+        disc: the disc (None: the thesis's Ultrastar).
+        air: the air (None: standard, still).
+        priors: the release priors are used; coefficient priors are not (the model is held).
+        spin_guess: starting spin, rad/s.
+
+    Returns:
+        One dict per flight: ``rms_m`` (predicted part), ``landing_error_m``, ``landing_model_m``,
+        ``landing_measured_m``, ``flight_time_model_s``, ``window_rms_m``, ``initial_height_m``,
+        ``landing_spread_m`` (the largest distance between the landings of equally good window fits) and
+        ``n_equivalent_starts``.
+
+    Raises:
+        ValueError: a window that is not a positive number of seconds.
+    """
     if not (math.isfinite(window_s) and window_s > 0):
         raise ValueError(f"holdout window must be a positive number of seconds, got {window_s!r}")
     rel = Priors(release=dict(priors.release)) if priors else None
@@ -49,8 +104,11 @@ def predict_flight(res: FitResult, held: FlightSet, model, *, window_s: float, s
     out = []
     for f in held.flights:
         one = flag_outliers(replace(held, flights=(f,), outliers=()))
-        ic = fit_flights(one, model, fit=(), coef_start=vals, noise_m=sigma, disc=disc, air=air, priors=rel,
-                         horizon=window_s, spin_guess=spin_guess)
+        fits = _window_fits(one, model, vals, window_s=window_s, sigma=sigma, disc=disc, air=air, priors=rel,
+                            spin_guess=spin_guess)
+        # the lowest chi^2; a tie (within 1e-9 of it) goes to the earlier start, so round-off cannot pick
+        best_cost = min(ic.cost for ic in fits)
+        ic = next(ic for ic in fits if ic.cost <= best_cost * (1 + 1e-9))
         full = Problem(one, model, fit=(), coef_start=vals, initial_thesis=ic.initial_thesis, disc=disc, air=air,
                        fit_ic=False)
         pos = full.positions(np.zeros(0))[0, : full.m_used[0]]
@@ -59,19 +117,21 @@ def predict_flight(res: FitResult, held: FlightSet, model, *, window_s: float, s
         later = t > window_s
         e2 = np.where(full.obs[0], err, 0.0) ** 2
         rms = float(np.sqrt(e2[later].sum() / max(later.sum(), 1))) if later.any() else math.nan
-        params = np.repeat(full.base[None, :], 1, axis=0)
-        land = simulate_batch(thesis_to_public(ic.initial_thesis), model=full.model, params=params, t_end=30.0,
-                              ground=True, rtol=full.rtol, atol=full.atol)
+        land = _landing(ic, full)
         last = f.position[f.observed][-1]
         if land.landed[0]:
             d = land.final_state[0, :2] - last[:2]
             land_err = float(np.hypot(*np.where(np.isfinite(d), d, 0.0)))
         else:
             land_err = math.nan
+        equal = [g for g in fits if g.cost <= best_cost + EQUIVALENT_CHI2 * sigma ** 2]
+        spots = np.array([_landing(g, full).final_state[0, :2] for g in equal])
+        spread = float(np.max(np.linalg.norm(spots[:, None] - spots[None], axis=-1))) if len(spots) > 1 else 0.0
         out.append({"flight": f.name, "rms_m": rms, "landing_error_m": land_err,
                     "landing_model_m": land.final_state[0, :2].tolist(), "landing_measured_m": last[:2].tolist(),
                     "flight_time_model_s": float(land.flight_time_s[0]),
-                    "window_rms_m": ic.rms_m, "initial_height_m": float(-ic.initial_thesis[0, 2])})
+                    "window_rms_m": ic.rms_m, "initial_height_m": float(-ic.initial_thesis[0, 2]),
+                    "landing_spread_m": spread, "n_equivalent_starts": len(equal)})
     return out
 
 
@@ -88,5 +148,6 @@ def holdout_report(before: FitResult, after: FitResult, held: FlightSet, model, 
             "landing_measured_m": pb["landing_measured_m"],
             "landing_model_before_m": pb["landing_model_m"], "landing_model_after_m": pa["landing_model_m"],
             "window_s": window_s, "window_rms_before_m": pb["window_rms_m"], "window_rms_after_m": pa["window_rms_m"],
+            "landing_spread_before_m": pb["landing_spread_m"], "landing_spread_after_m": pa["landing_spread_m"],
         }
     return rep

@@ -16,7 +16,7 @@ from .holdout import held_values
 from .params import COEFFICIENT_NAMES, IC_NAMES
 from .problem import Problem
 from .result import FitResult
-from .select import Identification
+from .select import TIE_MARGIN, Identification
 
 
 def _effects_of(res: FitResult) -> tuple:
@@ -72,6 +72,21 @@ def _noise_keys(data: FlightSet, res: FitResult) -> dict[str, float]:
             "rms_over_noise_level": res.rms_m / level if level > 0 else math.nan}
 
 
+#: posterior std / prior std above which a parameter counts as set by its prior, not by the data
+PRIOR_DECIDES = 0.9
+
+
+def not_determined(idn: Identification) -> dict:
+    """What the data leave open: ``parameters`` whose posterior std is more than :data:`PRIOR_DECIDES` of
+    their prior's (the prior decides them), and ``close_decisions``, the selection rounds whose decision
+    was made by less than :data:`.select.TIE_MARGIN` EBIC units (another noise draw could go the other
+    way)."""
+    close = [{"round": r.round, "chosen": r.chosen, "margin": r.margin, "note": r.note} for r in idn.rounds
+             if r.margin < TIE_MARGIN]
+    loose = sorted(k for k, v in idn.after.prior_ratio.items() if v > PRIOR_DECIDES)
+    return {"parameters": loose, "close_decisions": close}
+
+
 def build_report(idn: Identification, model) -> dict:
     """The JSON report (keys documented in docs/identify.md)."""
     a, b, data = idn.after, idn.before, idn.data
@@ -114,6 +129,7 @@ def build_report(idn: Identification, model) -> dict:
         "coefficients_at_bound": list(a.at_bound),
         # posterior std / prior std: near 1 the data do not determine the parameter (the prior does)
         "posterior_over_prior_std": dict(a.prior_ratio),
+        "not_determined": not_determined(idn),
         "n_outliers": int(sum(int(o.sum()) for o in data.outliers)),
         "camera": asdict(data.camera) if data.camera is not None else None,
         "noise_m": idn.sigma_m,
@@ -158,8 +174,11 @@ def format_table(rep: dict) -> str:
     if rep["coefficients_at_bound"]:
         lines.append(f"at a physical bound: {', '.join(rep['coefficients_at_bound'])}")
     if rep["posterior_over_prior_std"]:
-        loose = [k for k, v in rep["posterior_over_prior_std"].items() if v is not None and v > 0.9]
-        lines.append(f"posterior std / prior std > 0.9 (the data do not determine these): {', '.join(loose) or 'none'}")
+        loose = rep["not_determined"]["parameters"]
+        lines.append(f"posterior std / prior std > {PRIOR_DECIDES:g} (the data do not determine these): "
+                     f"{', '.join(loose) or 'none'}")
+    for c in rep["not_determined"]["close_decisions"]:
+        lines.append(f"close decision, round {c['round']} (margin {c['margin']:.1f} EBIC): {c['note']}")
     if rep.get("rms_over_noise_level") is not None:
         lines.append(f"noise level {1e3 * rep['noise_level_m']:.2f} mm (rms of the noise, "
                      f"{1e3 * rep['noise_rms_m']:.2f} mm per axis); final fit {rep['rms_over_noise_level']:.2f} x it")
