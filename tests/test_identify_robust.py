@@ -1,0 +1,153 @@
+"""The identification's outcome does not hang on round-off or on one noise draw.
+
+Knife edges made visible on one machine: the loop runs on the same data several ways that change
+nothing a measurement could tell apart --
+
+* every coordinate perturbed by about 1e-9 relative (a nanometre on a metre: a thousand times below
+  any camera's resolution);
+* the flights in the reverse order;
+* the flight core and BLAS on one thread instead of two (a subprocess with the thread counts set);
+
+and the same effects must be chosen, with the final rms the same to 1 %. A decision that flips under
+these is one the data do not make, and the loop's margins (:mod:`frisbee_gym.identify.select`) exist so
+that it does not.
+
+Noise draws: on the synthetic wind set the wind is found for each of five noise seeds, and on the
+control set nothing is added for any of them. A method that finds the effect on one draw only has not
+found it.
+
+These runs take most of an hour on 2 cores, so they are marked ``robustness`` and left out of the
+default run (``addopts`` in pyproject.toml); ``.ci/run`` runs them as a step of their own
+(``python -m pytest -q -n 2 -m robustness``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import pickle
+import subprocess
+import sys
+from collections import Counter
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from frisbee_gym.identify.data import FlightSet, flag_outliers, read_flights
+from frisbee_gym.identify.priors import parse_disc, parse_priors
+from frisbee_gym.identify.select import identify
+from frisbee_gym.identify.synth import THESIS_LIKE, make_flights
+
+pytestmark = pytest.mark.robustness
+
+NOISE = 0.002
+WIND = (2.0, -1.5, 0.0)
+SEEDS = (12, 31, 32, 33, 34)
+REAL = Path(__file__).parent / "data" / "shotshaper_throws.csv"
+REAL_DISC = "mass=0.175,diameter=0.211,Ia=1.306e-3,Id=6.57e-4"
+REAL_PRIORS = "height=1.5:0.3,spin=130:30"
+
+
+def _synthetic(seed: int, wind=(0.0, 0.0, 0.0)) -> FlightSet:
+    """The loop tests' sets (tests/test_identify_loop.py): two thesis-like flights at 100 Hz, 2 s, 2 mm noise,
+    a fifth of each removed, three outliers each."""
+    data, _ = make_flights(THESIS_LIKE[:2], noise_m=NOISE, seed=seed, n_outliers=3, rate_hz=100, t_max=2.0,
+                           gap_fraction=0.2, wind=wind)
+    return data
+
+
+SETS = {
+    "wind": dict(data=lambda: _synthetic(12, WIND), kw={}),
+    "control": dict(data=lambda: _synthetic(11), kw={}),
+    "drives": dict(data=lambda: read_flights(REAL),
+                   kw=dict(disc=parse_disc(REAL_DISC), priors=parse_priors(None, REAL_PRIORS), spin_guess=130.0)),
+}
+
+
+def _perturbed(data: FlightSet, rel: float = 1e-9) -> FlightSet:
+    rng = np.random.default_rng(0)
+    flights = tuple(replace(f, position=f.position * (1.0 + rel * rng.standard_normal(f.position.shape)))
+                    for f in data.flights)
+    return replace(data, flights=flights)
+
+
+def _reordered(data: FlightSet) -> FlightSet:
+    return replace(data, flights=data.flights[::-1], outliers=data.outliers[::-1] if data.outliers else ())
+
+
+def _outcome(idn) -> dict:
+    return {"effects": list(idn.effects_added), "rms": idn.after.rms_m}
+
+
+_CHILD = """
+import json, pickle, sys
+from frisbee_gym.identify.priors import parse_disc, parse_priors
+from frisbee_gym.identify.select import identify
+args = json.loads(sys.argv[1])
+kw = {}
+if args["disc"]:
+    kw = dict(disc=parse_disc(args["disc"]), priors=parse_priors(None, args["priors"]), spin_guess=130.0)
+with open(args["data"], "rb") as fh:
+    data = pickle.load(fh)
+idn = identify(data, "hummel-long", **kw)
+print(json.dumps({"effects": list(idn.effects_added), "rms": idn.after.rms_m}))
+"""
+
+
+def _one_thread(data: FlightSet, tmp_path: Path, real: bool) -> dict:
+    """The loop in a subprocess with one thread for numba and BLAS, on the same data to the last bit."""
+    path = tmp_path / "flights.pkl"
+    path.write_bytes(pickle.dumps(data))
+    env = dict(os.environ, NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
+               MKL_NUM_THREADS="1")
+    args = {"data": str(path), "disc": REAL_DISC if real else None, "priors": REAL_PRIORS}
+    out = subprocess.run([sys.executable, "-c", _CHILD, json.dumps(args)], env=env, capture_output=True, text=True,
+                         check=True, cwd=Path(__file__).parent.parent)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.parametrize("name", list(SETS))
+def test_the_outcome_survives_round_off(name, tmp_path):
+    """Perturbed by 1e-9, reordered, on one thread: the same effects, the rms to 1 %."""
+    spec = SETS[name]
+    data = spec["data"]()
+    base = _outcome(identify(data, "hummel-long", **spec["kw"]))
+    others = {
+        "perturbed 1e-9": _outcome(identify(_perturbed(data), "hummel-long", **spec["kw"])),
+        "reordered": _outcome(identify(_reordered(data), "hummel-long", **spec["kw"])),
+        "one thread": _one_thread(data, tmp_path, real=name == "drives"),
+    }
+    for how, o in others.items():
+        assert o["effects"] == base["effects"], (name, how, o, base)
+        assert abs(o["rms"] / base["rms"] - 1.0) < 0.01, (name, how, o, base)
+
+
+def _frequency(results: list[list[str]]) -> Counter:
+    return Counter(e for effects in results for e in set(effects))
+
+
+def test_the_wind_is_found_on_every_noise_draw():
+    """Five noise seeds of the wind set: the wind is chosen every time (and first), and its components are
+    within 3 std (+1 cm/s) of the truth. The frequency of each effect is printed (pytest -s)."""
+    found = []
+    for seed in SEEDS:
+        idn = identify(_synthetic(seed, WIND), "hummel-long")
+        found.append(idn.effects_added)
+        assert idn.effects_added[:1] == ["wind"], (seed, idn.effects_added)
+        est = idn.after.effects["wind"]
+        for k, w in zip(("wx", "wy", "wz"), WIND, strict=True):
+            assert abs(est.params[k] - w) < 3 * est.std[k] + 0.01, (seed, k, est.params[k], est.std[k])
+    print("wind set, effects chosen over seeds", SEEDS, dict(_frequency(found)))
+
+
+def test_nothing_is_added_on_any_control_draw():
+    """Five noise seeds of the control set: nothing is added on any, and the fit is at the noise."""
+    for seed in (11, *SEEDS[1:]):
+        data = _synthetic(seed)
+        idn = identify(data, "hummel-long")
+        assert idn.effects_added == [], (seed, idn.effects_added)
+        assert idn.after.rms_m < 1.15 * math.sqrt(3) * NOISE, (seed, idn.after.rms_m)
+        assert sum(int(o.sum()) for o in flag_outliers(data).outliers) >= 6
