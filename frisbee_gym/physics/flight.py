@@ -201,15 +201,17 @@ def simulate_batch(
         initial: (N, 13) states ``[x y z vx vy vz qw qx qy qz wx wy wz]`` (see :mod:`.frames`);
             :func:`~frisbee_gym.physics.frames.release_states` makes them from release conditions.
         model: preset name or :class:`AeroModel`. Its ``kind`` (linear or table) applies to all flights.
-        disc, air: physical values (defaults: the thesis's Ultrastar, still air).
+        disc: the disc's physical values (default: the thesis's Ultrastar).
+        air: the air's physical values (default: App. A's still air).
         wind: (3,) or (N, 3) wind, m/s, public frame; overrides ``air.wind``.
         params: (1 or N, N_PARAMS) full parameter rows (see :func:`param_matrix`); overrides model
             coefficients, disc, air and wind. The model's kind still selects linear or table.
         t_end: s, stop time if the disc has not landed (extended to cover ``t_eval``).
         ground: stop when the centre of mass reaches z = 0.
         t_eval: (M,) or (N, M) times, s, at which to return states (NaN entries are skipped).
-        rtol, atol, h_max: integrator tolerances and largest step, s (``h_max`` default:
-            :data:`H_MAX_METHOD` of ``method``).
+        rtol: the integrator's relative tolerance.
+        atol: the integrator's absolute tolerance.
+        h_max: the largest step, s (default: :data:`H_MAX_METHOD` of ``method``).
         formulation: ``"quaternion"`` (singularity-free, default) or ``"euler"`` (the thesis's form).
         method: ``"dp5"`` (Dormand-Prince 5(4), default: best at tight tolerances) or ``"ark3"`` (IMEX
             ARK3(2)4L[2]SA on the gyroscopic split: not limited by the nutation mode, so 2-5x fewer
@@ -311,10 +313,11 @@ def simulate(
 ) -> FlightResult:
     """Fly one disc and return its trajectory (like ``scipy.integrate.solve_ivp``: function in, result out).
 
+    ``model``, ``disc``, ``air``, ``params``, ``t_end``, ``ground``, ``rtol``, ``atol``, ``h_max``,
+    ``formulation`` and ``method`` are as in :func:`simulate_batch`.
+
     Args:
         initial: a :class:`Release` or a public 13-state (see :mod:`.frames`).
-        model, disc, air, params, t_end, ground, rtol, atol, h_max, formulation, method: as
-            :func:`simulate_batch`.
         dt_out: spacing of the returned samples, s (ignored when ``t_eval`` is given). The landing is
             always the last sample.
         t_eval: explicit ascending sample times, s.
@@ -402,7 +405,8 @@ def aero_coefficients(alpha: np.ndarray | Sequence[float] | float, *, model: Aer
         spin_parameter: AdvR = d omega / (2 v), for the roll moment (the P&C CRr table).
         speed: airspeed, m/s, used with ``spin_parameter`` for the linear models' roll moment
             ``sqrt(d/g) CRr omega``.
-        disc, air: the disc and the air (defaults: the thesis's Ultrastar, App. A's air).
+        disc: the disc (default: the thesis's Ultrastar).
+        air: the air (default: App. A's air).
 
     Returns:
         ``{"CL", "CD", "CM", "CRoll", "blend"}``, arrays shaped like ``alpha``; ``blend`` is the weight of
