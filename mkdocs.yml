@@ -3,6 +3,11 @@ site_description: Reinforcement learning on verified flying-disc physics (Hummel
 repo_name: frisbee-gym
 docs_dir: docs
 strict: true
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
 
 theme:
   name: material
