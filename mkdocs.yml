@@ -53,6 +53,12 @@ markdown_extensions:
   - pymdownx.arithmatex:
       generic: true
 
+extra_css:
+  - stylesheets/extra.css
+
+hooks:
+  - mkdocs_hooks.py
+
 plugins:
   - search
   - mkdocstrings:
