@@ -60,6 +60,11 @@ ADD_MARGIN = 2.0
 TIE_MARGIN = 2.0
 #: A named candidate is refitted when its linearised chi^2 drop is at least this fraction of the best one's.
 REFIT_FRACTION = 0.25
+#: A warm refit that reaches this fraction of the chi^2 drop its linearised score promised is taken to be in
+#: its basin: no fresh start, no start from the leader's solution.
+PROMISE_KEPT = 0.5
+#: Candidates within this many EBIC units of the round's leader are refitted from its solution as well.
+CROSS_MARGIN = 2 * GENERIC_MARGIN
 #: Evaluation cap when the final model's fit is continued because it ran out of evaluations.
 FINAL_MAX_NFEV = 300
 
@@ -316,15 +321,25 @@ def declared_fit(ctx: SelectionContext) -> FitResult:
     return res
 
 
-def _refit(ctx: SelectionContext, state: _State, chosen: list[tuple[str, Effect]], desc: str) -> FitResult:
-    """The model ``chosen`` from two starts: warm (the current solution) and fresh (staged from the data,
-    coefficients at the declared values), since a large effect can leave the warm start in the wrong
-    basin; the lower cost is kept. A warm fit already at the noise needs no second start."""
+def _kept_promise(ctx: SelectionContext, state: _State, res: FitResult, promised: float | None) -> bool:
+    """Whether a refit is at the noise or reached :data:`PROMISE_KEPT` of its linearised chi^2 drop."""
+    if res.ssr / res.n_residuals < 1.5 * ctx.sigma ** 2:
+        return True
+    return promised is not None and (state.current.cost - res.cost) / ctx.sigma ** 2 >= PROMISE_KEPT * promised
+
+
+def _refit(ctx: SelectionContext, state: _State, chosen: list[tuple[str, Effect]], desc: str,
+           promised: float | None = None) -> FitResult:
+    """The model ``chosen`` from the current solution (warm) and, unless that fit kept its promise
+    (:func:`_kept_promise`), also staged from the data with the coefficients at the declared values
+    (fresh), since a large effect can leave the warm start in the wrong basin; the lower cost is kept."""
     effs = tuple(e for _, e in chosen)
     warm = ctx.fit_from(state.current, effs, state.start, desc + " (warm)")
-    if warm.ssr / warm.n_residuals < 1.5 * ctx.sigma ** 2:
+    ctx.say(f"  {desc} (warm): rms {1e3 * warm.rms_m:.2f} mm")
+    if _kept_promise(ctx, state, warm, promised):
         return warm
     fresh = ctx.fit_fresh(effs, state.start, desc + " (fresh)")
+    ctx.say(f"  {desc} (fresh): rms {1e3 * fresh.rms_m:.2f} mm")
     return warm if warm.cost <= fresh.cost else fresh
 
 
@@ -365,7 +380,7 @@ def _named_trials(ctx: SelectionContext, state: _State, left: dict[str, Effect],
         if s < 0.5 * e.k * math.log(n) or s < REFIT_FRACTION * top:
             trials.append(Trial(effect=name, score=s))
             continue
-        res = _refit(ctx, state, [*state.chosen, (name, e)], f"+{name}")
+        res = _refit(ctx, state, [*state.chosen, (name, e)], f"+{name}", promised=s)
         trials.append(Trial(effect=name, score=s, refit=True, res=res, ebic=ctx.ebic_of(res, n_models), eff=e,
                             n_models=n_models))
     return trials
@@ -392,13 +407,14 @@ def _generic_trial(ctx: SelectionContext, state: _State, by_col: dict, r: np.nda
 
 def _cross_start(ctx: SelectionContext, state: _State, fitted: list[Trial]) -> None:
     """A candidate can lose only because its fit stopped in a worse basin (the warm and fresh starts both
-    missed). Refit every other candidate once more from the leader's solution, so the comparison is
-    between effects, not between optimiser runs; keep whichever of its fits is better."""
+    missed). Refit the other candidates once more from the leader's solution, so the comparison is between
+    effects, not between optimiser runs, and keep whichever of its fits is better: those within
+    :data:`CROSS_MARGIN` of the leader, and those whose refit fell short of its promise."""
     if len(fitted) < 2:
         return
     lead = min(fitted, key=lambda t: (t.ebic, t.simplicity()))
     for t in fitted:
-        if t is lead:
+        if t is lead or (t.ebic > lead.ebic + CROSS_MARGIN and _kept_promise(ctx, state, t.res, t.score)):
             continue
         again = ctx.fit_from(lead.res, (*state.effects, t.eff), state.start,
                              f"+{t.effect} (from the leader's solution)")
