@@ -19,6 +19,7 @@ import numpy as np
 from frisbee_gym.arm.control import KD, KP, ComputedTorque
 from frisbee_gym.arm.model import inverse_dynamics
 from frisbee_gym.arm.params import DISC_DIAMETER
+from frisbee_gym.envs import ARM_THROW_ID
 
 
 class ArmHandcrafted:
@@ -90,7 +91,7 @@ def report(seed: int = 0, arm_model: str = "measured-release") -> dict[str, Any]
     import frisbee_gym  # noqa: F401
     from frisbee_gym.arm.model import joint_rates
 
-    env = gym.make("ArmThrow-v0", arm_model=arm_model)
+    env = gym.make(ARM_THROW_ID, arm_model=arm_model)
     base = env.unwrapped
     pol = ArmHandcrafted(env)
     obs, _ = env.reset(seed=seed)
@@ -179,7 +180,7 @@ def main() -> None:
          f"{i['release_kinetic_energy_rotational']:.2f}", "14.3 / 2.5"),
         ("joint work at release (J)", i["work"], "35 (also 34)"),
         ("  same, disc massless (App. C)", rep["work_massless_disc"], "35 (also 34)"),
-        ("distance downrange (m)", i["landing_x"], "-"),
+        ("distance downrange (m)", i["range_m"], "-"),
     ]
     names = ("horiz. adduction", "adduction", "ext. rotation", "elbow flexion", "pronation", "wrist flexion")
     print(f"arm model: {args.arm_model}")

@@ -66,15 +66,16 @@ def main() -> None:
 
     import frisbee_gym  # noqa: F401
     from agents.arm import ArmHandcrafted
+    from frisbee_gym.envs import ARM_THROW_ID
     from frisbee_gym.hyperparams import train_env_kwargs
     from frisbee_gym.viz.figure import new_figure
 
     times = (-0.30, -0.20, -0.10, -0.05, 0.0)
-    env_h = gym.make("ArmThrow-v0", render_mode="rgb_array")
+    env_h = gym.make(ARM_THROW_ID, render_mode="rgb_array")
     rows = [("hand-crafted", *episode_frames(env_h, ArmHandcrafted(env_h), args.seed, times))]
-    kwargs = {} if args.plain_env else train_env_kwargs("ArmThrow-v0")
+    kwargs = {} if args.plain_env else train_env_kwargs(ARM_THROW_ID)
     kwargs.update(args.env_kwargs)
-    env_l = gym.make("ArmThrow-v0", render_mode="rgb_array", **kwargs)
+    env_l = gym.make(ARM_THROW_ID, render_mode="rgb_array", **kwargs)
     model = getattr(sb3, args.algo.upper()).load(args.model, device="cpu")
     rows.append((f"{args.algo.upper()} {kwargs or ''}", *episode_frames(env_l, model, args.seed, times)))
     fig = new_figure(1800, 520, dpi=100)
@@ -89,11 +90,11 @@ def main() -> None:
             if c == 0:
                 ax.set_title(f"{name}: {info.get('release_speed', float('nan')):.1f} m/s, "
                              f"{info.get('release_spin', float('nan')):+.0f} rad/s, "
-                             f"{info.get('landing_x', float('nan')):.1f} m", fontsize=8, loc="left")
+                             f"{info.get('range_m', float('nan')):.1f} m", fontsize=8, loc="left")
     fig.tight_layout()
     fig.savefig(args.out)
     for name, _, info in rows:  # joints: horiz. adduction, adduction, ext. rotation, elbow, pronation, wrist
-        print(f"{name}: landing {info.get('landing_x', float('nan')):.2f} m, {torque_summary(info['torques'])}")
+        print(f"{name}: landing {info.get('range_m', float('nan')):.2f} m, {torque_summary(info['torques'])}")
 
 
 if __name__ == "__main__":

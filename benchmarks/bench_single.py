@@ -25,12 +25,12 @@ import numpy as np
 
 import frisbee_gym  # noqa: F401
 from frisbee_gym.envs.frisbee_throw import COMMON_THROW, ThrowTask
+from frisbee_gym.physics import FLIGHT_INTEGRATOR as TOL
 from frisbee_gym.physics import Flyer, Release, kernels, param_matrix, release_state, simulate
 from frisbee_gym.physics.coefficients import get_model, tables_for
 from frisbee_gym.physics.flight import MAX_STEPS
 
 COMMON = Release(speed=14.0, spin=50.0, pitch=11.0, roll=0.0, aoa=5.0, height=1.0)
-TOL = {"method": "ark3", "rtol": 3e-3, "atol": 3e-4}
 
 
 def _best(fn: Any, n: int) -> float:
@@ -45,7 +45,8 @@ def _kernel_call(y0: np.ndarray, grid: np.ndarray) -> Any:
     model = get_model("potts-crowther")
     P = param_matrix(model)
     km = kernels.KernelModel(model.kind_code, *tables_for(model).as_tuple())
-    cfg = kernels.Integration(kernels.FORM_QUAT, kernels.METHOD_ARK3, 30.0, True, 3e-3, 3e-4, 0.5, MAX_STEPS)
+    cfg = kernels.Integration(kernels.FORM_QUAT, kernels.METHOD_ARK3, 30.0, True, TOL["rtol"], TOL["atol"], 0.5,
+                              MAX_STEPS)
     te = grid[None, :].copy()
     out_states = np.empty((1, te.shape[1], 13))
     out_final = np.empty((1, 13))

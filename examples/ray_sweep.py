@@ -31,9 +31,10 @@ from typing import Any
 import numpy as np
 
 from frisbee_gym.cli import RELEASE_COLUMNS, RESULT_COLUMNS, read_releases
+from frisbee_gym.physics import FLIGHT_INTEGRATOR
 
 # The envs' fast setting (IMEX ark3 at rtol 3e-3: every landing within ~1 cm, docs/benchmarks.md).
-FAST = dict(method="ark3", rtol=3e-3, atol=3e-4)
+FAST = dict(FLIGHT_INTEGRATOR)
 
 
 def fly_block(releases: np.ndarray, model: str = "potts-crowther", parallel: bool = False,

@@ -30,17 +30,22 @@ import sys
 import time
 from typing import Any
 
-FRISBEE = "FrisbeeThrow-v0"
-ARM = "ArmThrow-v0"
+from frisbee_gym.envs import ARM_THROW_ID as ARM
+from frisbee_gym.envs import FRISBEE_THROW_ID as FRISBEE
+from frisbee_gym.hyperparams import zoo_hyperparams
 
-# The rl-zoo3 PPO settings (frisbee_gym.hyperparams.ppo) carried over to RLlib's names where they mean
-# the same; FrisbeeThrow is a one-step bandit, so gamma = 0.
-RLLIB_PPO = {
-    FRISBEE: dict(gamma=0.0, lambda_=1.0, lr=1e-3, num_epochs=10, minibatch_size=256, clip_param=0.2,
-                  train_batch_size_per_learner=2048, hiddens=[64, 64]),
-    ARM: dict(gamma=0.995, lambda_=0.95, lr=3e-4, num_epochs=10, minibatch_size=1024, clip_param=0.2,
-              train_batch_size_per_learner=4096, hiddens=[128, 128]),
-}
+#: RLlib's own batch per learner (rl-zoo3's n_envs x n_steps is not its unit of collection).
+TRAIN_BATCH_PER_LEARNER = {FRISBEE: 2048, ARM: 4096}
+
+
+def rllib_ppo(env_id: str) -> dict[str, Any]:
+    """The rl-zoo3 PPO settings (:mod:`frisbee_gym.hyperparams.ppo`, their one home) under RLlib's names,
+    where they mean the same, plus RLlib's batch per learner; ``hiddens`` is the policy's layer sizes."""
+    hp = zoo_hyperparams("ppo", env_id)
+    return dict(gamma=hp["gamma"], lambda_=hp["gae_lambda"], lr=hp["learning_rate"], num_epochs=hp["n_epochs"],
+                minibatch_size=hp["batch_size"], clip_param=hp["clip_range"],
+                train_batch_size_per_learner=TRAIN_BATCH_PER_LEARNER[env_id],
+                hiddens=list(hp["policy_kwargs"]["net_arch"]["pi"]))
 
 
 def env_settings(env_id: str, env_kwargs: dict[str, Any] | None = None) -> tuple[str, dict[str, Any], str]:
@@ -74,7 +79,7 @@ def build_config(
             f"{num_envs_per_env_runner}"
         )
     name, env_config, mode = env_settings(env_id, env_kwargs)
-    hp = dict(RLLIB_PPO[env_id])
+    hp = rllib_ppo(env_id)
     hiddens = hp.pop("hiddens")
     if train_batch_size is not None:
         hp["train_batch_size_per_learner"] = int(train_batch_size)

@@ -13,18 +13,20 @@ from __future__ import annotations
 
 from gymnasium.envs.registration import register, registry
 
+from frisbee_gym.envs import ARM_THROW_ID, FRISBEE_THROW_ID
+
 __version__ = "0.1.0"
 
 
 def _register() -> None:
     specs = [
         dict(
-            id="FrisbeeThrow-v0",
+            id=FRISBEE_THROW_ID,
             entry_point="frisbee_gym.envs.frisbee_throw:FrisbeeThrowEnv",
             vector_entry_point="frisbee_gym.envs.vector:FrisbeeThrowVectorEnv",
         ),
         dict(
-            id="ArmThrow-v0",
+            id=ARM_THROW_ID,
             entry_point="frisbee_gym.envs.arm_throw:ArmThrowEnv",
         ),
     ]

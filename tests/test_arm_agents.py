@@ -46,7 +46,7 @@ def test_handcrafted_throws_the_same_in_either_action_mode():
     a = _episode(ArmThrowEnv(), seed=3)
     b = _episode(ArmThrowEnv(action_mode="residual"), seed=3)
     assert b["release_t"] == a["release_t"] == pytest.approx(0.0, abs=1e-9)
-    for k in ("release_speed", "release_spin", "landing_x", "work"):
+    for k in ("release_speed", "release_spin", "range_m", "work"):
         assert b[k] == pytest.approx(a[k], rel=1e-4), k
 
 

@@ -11,6 +11,7 @@ import pytest
 
 from agents.arm import ArmHandcrafted
 from frisbee_gym.envs.arm_throw import ArmThrowEnv
+from frisbee_gym.envs.info_keys import DEPRECATED_INFO_KEYS
 
 OPTIONS = [
     dict(reward="target", target_x_range=(5.0, 12.0), target_y_range=(-2.0, 3.0)),
@@ -79,8 +80,10 @@ def test_target_mode_reports_hits():
         if term:
             break
     assert info["hit"] is True and info["reward_hit"] == env.hit_bonus
-    assert info["miss_distance"] == pytest.approx(math.hypot(info["landing_x"] - info["target_x"],
-                                                             info["landing_y"] - info["target_y"]))
+    assert info["miss_distance"] == pytest.approx(math.hypot(info["range_m"] - info["target_x"],
+                                                             info["lateral_m"] - info["target_y"]))
+    for old, new in DEPRECATED_INFO_KEYS.items():  # one release of grace for the old landing keys
+        assert info[old] == info[new]
 
 
 @pytest.mark.parametrize("reward", ["distance", "target"])
@@ -122,7 +125,7 @@ def test_residual_mode_with_zero_residual_is_the_handcrafted_throw():
             break
     assert info_r["release_t"] == pytest.approx(0.0, abs=1e-9)
     # the policy reads the float32 observation, the env its float64 state: equal to float32 rounding
-    assert info_r["landing_x"] == pytest.approx(info_h["landing_x"], abs=1e-5)
+    assert info_r["range_m"] == pytest.approx(info_h["range_m"], abs=1e-5)
     assert info_r["release_spin"] == pytest.approx(info_h["release_spin"], abs=1e-5)
 
 

@@ -17,6 +17,7 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 from frisbee_gym.physics import (
+    FLIGHT_INTEGRATOR,
     MODEL_NAMES,
     Release,
     aero_coefficients,
@@ -169,7 +170,7 @@ def test_fuzzed_releases_over_all_attitudes_stay_finite():
     rng = np.random.default_rng(7)
     y0 = _random_states(100_000, rng)
     for model in ("potts-crowther", "hummel-long"):
-        b = simulate_batch(y0, model=model, method="ark3", rtol=3e-3, atol=3e-4, t_end=20.0)
+        b = simulate_batch(y0, model=model, t_end=20.0, **FLIGHT_INTEGRATOR)  # the envs' setting
         assert np.all(np.isfinite(b.final_state)) and np.all(np.isfinite(b.range_m))
         assert np.all(b.landed)
 

@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from frisbee_gym.physics import FLIGHT_INTEGRATOR as TOL
 from frisbee_gym.physics import Air, Flyer, release_states, simulate_batch
-
-TOL = {"method": "ark3", "rtol": 3e-3, "atol": 3e-4}
 
 
 @pytest.mark.parametrize("model", ["potts-crowther", "hummel-long"])
@@ -25,7 +24,7 @@ def test_flyer_is_bit_for_bit_simulate_batch(model):
         b = f.fly_state(Y[i], wind=W[i])
         for o in (a, b):
             assert o.landed == ref.landed[i] and o.n_rhs == ref.n_rhs[i]
-            assert (o.landing_x, o.landing_y, o.flight_time_s) == (ref.final_state[i, 0], ref.final_state[i, 1],
+            assert (o.range_m, o.lateral_m, o.flight_time_s) == (ref.final_state[i, 0], ref.final_state[i, 1],
                                                                    ref.flight_time_s[i])
             assert o.landing_speed_m_s == pytest.approx(ref.landing_speed_m_s[i], rel=1e-15)
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pickle
 import warnings
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -13,6 +14,7 @@ from hypothesis import strategies as st
 
 import frisbee_gym  # noqa: F401  (registers the envs)
 from frisbee_gym.envs.frisbee_throw import COMMON_THROW, FrisbeeThrowEnv, ThrowTask
+from frisbee_gym.envs.info_keys import DEPRECATED_INFO_KEYS
 
 CONFIGS = {
     "distance": dict(reward="distance"),
@@ -56,13 +58,30 @@ def test_common_throw_matches_the_thesis():
     assert [info[f"release_{k}"] for k in ("speed", "spin", "pitch", "roll", "aoa")] == pytest.approx(
         COMMON_THROW
     )
-    assert reward == info["reward_distance"] == info["landing_x"]
+    assert reward == info["reward_distance"] == info["range_m"]
     assert reward == pytest.approx(25.0, rel=0.10)
-    assert info["flight_time"] == pytest.approx(3.5, rel=0.10)
+    assert info["flight_time_s"] == pytest.approx(3.5, rel=0.10)
     assert info["peak_height"] == pytest.approx(2.55, rel=0.10)
     # "ends near 1/3 of its speed" (Sec. 2.4.3): generous band, the text gives no digits
     assert 0.2 * 14.0 < info["landing_speed"] < 0.5 * 14.0
     assert info["landed"] is True
+
+
+def test_deprecated_info_keys_alias_the_new_ones_and_are_documented():
+    """One release of grace: each old landing key holds the new key's value in the single and the vector
+    env's info, and docs/envs.md lists it in its deprecation table."""
+    env = FrisbeeThrowEnv(reward="target")
+    env.reset(seed=0)
+    info = env.step(release_action(env, COMMON_THROW))[4]
+    venv = gym.make_vec("FrisbeeThrow-v0", num_envs=3, reward="target")
+    venv.reset(seed=0)
+    final = venv.step(np.zeros((3, 5), np.float32))[4]["final_info"]
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "envs.md").read_text()
+    assert set(DEPRECATED_INFO_KEYS) == {"landing_x", "landing_y", "flight_time"}
+    for old, new in DEPRECATED_INFO_KEYS.items():
+        assert info[old] == info[new] and np.isfinite(info[new])
+        assert np.array_equal(final[old], final[new])
+        assert f"| `{old}` | `{new}` |" in doc, old
 
 
 def test_action_box_maps_linearly_onto_the_documented_ranges():
@@ -90,12 +109,12 @@ def test_galilean_invariance_of_a_horizontal_headwind():
     windy.reset(seed=0)
     _, _, _, _, a = still.step(still.task.release_to_action([s - w, 50.0, 5.0, 3.0, 5.0]))
     _, _, _, _, b = windy.step(windy.task.release_to_action([s, 50.0, 5.0, 3.0, 5.0]))
-    assert b["flight_time"] == pytest.approx(a["flight_time"], abs=1e-5)
-    assert b["landing_y"] == pytest.approx(a["landing_y"], abs=1e-4)
-    assert b["landing_x"] == pytest.approx(a["landing_x"] + w * a["flight_time"], abs=1e-4)
+    assert b["flight_time_s"] == pytest.approx(a["flight_time_s"], abs=1e-5)
+    assert b["lateral_m"] == pytest.approx(a["lateral_m"], abs=1e-4)
+    assert b["range_m"] == pytest.approx(a["range_m"] + w * a["flight_time_s"], abs=1e-4)
     # and the wind is felt: the same release lands elsewhere in still air
     assert (
-        abs(b["landing_x"] - (still.step(still.task.release_to_action([s, 50, 5, 3, 5]))[4]["landing_x"]))
+        abs(b["range_m"] - (still.step(still.task.release_to_action([s, 50, 5, 3, 5]))[4]["range_m"]))
         > 1.0
     )
 
@@ -105,7 +124,7 @@ def test_target_reward_parts_hit_and_miss():
     env.reset(seed=0)
     a = env.task.release_to_action(COMMON_THROW)
     land = env.step(a)[4]
-    x, y = land["landing_x"], land["landing_y"]
+    x, y = land["range_m"], land["lateral_m"]
     # a target exactly where the common throw lands: miss 0, a hit, reward = the bonus
     tenv = FrisbeeThrowEnv(reward="target", target_x_range=(x, x), target_y_range=(y, y), hit_bonus=7.0)
     obs, info0 = tenv.reset(seed=3)

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import pytest
 
+from frisbee_gym.envs import ENV_IDS
 from frisbee_gym.hyperparams import ALGOS, ZOO_ONLY_KEYS, zoo_hyperparams
 
-ENVS = ("FrisbeeThrow-v0", "ArmThrow-v0")
+ENVS = ENV_IDS
 
 
 @pytest.mark.parametrize("algo", ALGOS)
@@ -29,7 +30,8 @@ def test_unknown_algo_or_env_is_a_clear_error():
 @pytest.mark.parametrize("env_id", ENVS)
 def test_sb3_accepts_every_entry(algo, env_id):
     sb3 = pytest.importorskip("stable_baselines3")
-    from agents.sb3 import default_n_envs, hyperparameters, make_train_env
+    from agents.sb3 import make_train_env
+    from frisbee_gym.hyperparams import default_n_envs, hyperparameters
 
     hp = hyperparameters(algo, env_id)
     assert not set(hp) & set(ZOO_ONLY_KEYS)

@@ -58,10 +58,10 @@ def test_matches_sync_vector_env_over_several_steps(mode):
         for x, y in zip(r1[:4], r2[:4], strict=True):
             assert np.array_equal(x, y)
         if mode == AutoresetMode.SAME_STEP:
-            for k in ("reward_miss", "hit", "landing_x", "release_speed"):
+            for k in ("reward_miss", "hit", "range_m", "release_speed"):
                 assert np.array_equal(r1[4]["final_info"][k], r2[4]["final_info"][k]), k
         else:
-            for k in ("landing_x", "target_x"):
+            for k in ("range_m", "target_x"):
                 if k in r2[4]:
                     mask = r2[4]["_" + k]
                     assert np.array_equal(r1[4]["_" + k], mask), k

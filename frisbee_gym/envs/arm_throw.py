@@ -32,6 +32,7 @@ from frisbee_gym.arm.step import (
 )
 from frisbee_gym.arm.variants import ArmModel, arm_setup
 from frisbee_gym.envs.frisbee_throw import FLIGHT_INTEGRATOR
+from frisbee_gym.envs.info_keys import add_deprecated_aliases
 from frisbee_gym.envs.targets import TargetSpec
 from frisbee_gym.physics import Flyer, ReleaseOutcome
 
@@ -361,7 +362,7 @@ class ArmThrowEnv(gym.Env):
         if failure is not None:
             return failure, None
         land = self._flight.fly_state_unchecked(self._y13)  # built and checked by release_state above
-        if not (land.landed and not land.failed and math.isfinite(land.landing_x) and math.isfinite(land.landing_y)):
+        if not (land.landed and not land.failed and math.isfinite(land.range_m) and math.isfinite(land.lateral_m)):
             return "release: the flight did not land", None
         return None, land
 
@@ -371,12 +372,12 @@ class ArmThrowEnv(gym.Env):
             parts["reward_fail"] = -self.fail_penalty
             return -self.fail_penalty
         if self.reward_mode == "target":
-            sc = self._targets.score(land.landing_x, land.landing_y, self._target[0], self._target[1])
+            sc = self._targets.score(land.range_m, land.lateral_m, self._target[0], self._target[1])
             parts["reward_miss"] = float(sc["reward_miss"])
             parts["reward_hit"] = float(sc["reward_hit"])
             return parts["reward_miss"] + parts["reward_hit"]
-        parts["reward_distance"] = land.landing_x
-        return land.landing_x
+        parts["reward_distance"] = land.range_m
+        return land.range_m
 
     def potential(self) -> float:
         """The potential of the current state: the reward a release now would pay (one flight).
@@ -499,9 +500,10 @@ class ArmThrowEnv(gym.Env):
         else:
             for k, x in zip(_RELEASE_KEYS, self._summ.tolist(), strict=True):
                 info[k] = x
-            info.update(landing_x=land.landing_x, landing_y=land.landing_y, flight_time=land.flight_time_s)
+            info.update(range_m=land.range_m, lateral_m=land.lateral_m, flight_time_s=land.flight_time_s)
+            add_deprecated_aliases(info)
             if self.reward_mode == "target":
-                sc = self._targets.score(land.landing_x, land.landing_y, self._target[0], self._target[1])
+                sc = self._targets.score(land.range_m, land.lateral_m, self._target[0], self._target[1])
                 info.update(target_x=float(self._target[0]), target_y=float(self._target[1]),
                             miss_distance=float(sc["miss_distance"]), hit=bool(sc["hit"]))
         if self._need_phi:

@@ -16,8 +16,21 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from frisbee_gym.envs import FRISBEE_THROW_ID
+from frisbee_gym.envs.info_keys import add_deprecated_aliases
 from frisbee_gym.envs.targets import TargetSpec, check_pair
-from frisbee_gym.physics import MODEL_NAMES, AeroModel, Air, Disc, Flyer, release_states, simulate, simulate_batch
+from frisbee_gym.physics import (
+    FLIGHT_INTEGRATOR,
+    METHOD_NAMES,
+    MODEL_NAMES,
+    AeroModel,
+    Air,
+    Disc,
+    Flyer,
+    release_states,
+    simulate,
+    simulate_batch,
+)
 
 ACTION_NAMES = ("speed", "spin", "pitch", "roll", "aoa")
 """The five release quantities, in the order of the action vector."""
@@ -28,11 +41,6 @@ ACTION_UNITS = ("m/s", "rad/s", "deg", "deg", "deg")
 COMMON_THROW = (14.0, 50.0, 11.0, 0.0, 5.0)
 # Its downrange distance in the thesis (Sec. 2.4.3: "about 25 m" with the Potts & Crowther tables).
 COMMON_THROW_RANGE_M = 25.0
-
-#: The integrator both envs fly the released disc with: IMEX ``ark3`` at rtol 3e-3 (over 4,000 random
-#: releases the landing is within 0.6 mm of the converged solution at the median and 2 cm at the 99th
-#: percentile, docs/envs.md).
-FLIGHT_INTEGRATOR: dict[str, Any] = {"method": "ark3", "rtol": 3e-3, "atol": 3e-4}
 
 
 @dataclass(frozen=True)
@@ -98,8 +106,8 @@ class ThrowTask:
             object.__setattr__(self, name, v)
         for name in ("hit_radius", "hit_bonus", "miss_weight"):
             object.__setattr__(self, name, getattr(targets, name))
-        if self.method not in ("ark3", "dp5"):
-            raise ValueError(f"method must be 'ark3' or 'dp5', got {self.method!r}")
+        if self.method not in METHOD_NAMES:
+            raise ValueError(f"method must be one of {METHOD_NAMES}, got {self.method!r}")
         for name in ("rtol", "atol"):
             v = getattr(self, name)
             if v is not None and not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
@@ -280,9 +288,9 @@ class ThrowTask:
         landing = np.asarray(result.final_state[:, :3], float)  # where it landed, or was at t_end
         info: dict[str, np.ndarray] = {f"release_{n}": release[:, i] for i, n in enumerate(ACTION_NAMES)}
         info.update(
-            landing_x=landing[:, 0],
-            landing_y=landing[:, 1],
-            flight_time=np.asarray(result.flight_time_s, float),
+            range_m=landing[:, 0],
+            lateral_m=landing[:, 1],
+            flight_time_s=np.asarray(result.flight_time_s, float),
             peak_height=np.asarray(result.peak_height_m, float),
             landing_speed=np.asarray(result.landing_speed_m_s, float),
             landed=np.asarray(result.landed, bool),
@@ -290,7 +298,7 @@ class ThrowTask:
             wind_y=wind[:, 1],
             wind_z=wind[:, 2],
         )
-        bad = ~(np.isfinite(landing[:, :2]).all(axis=1) & np.isfinite(info["flight_time"]))
+        bad = ~(np.isfinite(landing[:, :2]).all(axis=1) & np.isfinite(info["flight_time_s"]))
         if np.any(bad):
             i = int(np.flatnonzero(bad)[0])
             raise RuntimeError(
@@ -300,20 +308,20 @@ class ThrowTask:
         return self._score(info, target)
 
     def _score(self, info: dict[str, Any], target: np.ndarray) -> tuple[Any, dict[str, Any]]:
-        """Add the target columns and the ``reward_*`` parts to ``info``; the reward is their sum, in the
-        order they are listed (scalars or arrays alike)."""
+        """Add the target columns, the ``reward_*`` parts and the deprecated landing keys to ``info``; the
+        reward is the parts' sum, in the order they are listed (scalars or arrays alike)."""
         if self.has_target:
             tx, ty = target[..., 0], target[..., 1]
-            sc = self._targets.score(info["landing_x"], info["landing_y"], tx, ty)
+            sc = self._targets.score(info["range_m"], info["lateral_m"], tx, ty)
             info.update(target_x=tx, target_y=ty, miss_distance=sc["miss_distance"], hit=sc["hit"])
             parts = {"reward_miss": sc["reward_miss"], "reward_hit": sc["reward_hit"]}
         else:
-            parts = {"reward_distance": info["landing_x"]}
+            parts = {"reward_distance": info["range_m"]}
         reward = 0.0
         for value in parts.values():
             reward = reward + value
         info.update(parts)
-        return reward, info
+        return reward, add_deprecated_aliases(info)
 
     def fly_one(self, release: np.ndarray, target: np.ndarray, wind: np.ndarray) -> tuple[float, dict[str, Any]]:
         """One physical release (5,) flown in ``wind`` (3,) with the single-flight path and scored against
@@ -326,11 +334,11 @@ class ThrowTask:
         r = release.tolist()
         w = wind.tolist()
         out = self._flyer.fly_release(*r, height=self.release_height, wind=w)
-        if not (math.isfinite(out.landing_x) and math.isfinite(out.landing_y) and math.isfinite(out.flight_time_s)):
+        if not (math.isfinite(out.range_m) and math.isfinite(out.lateral_m) and math.isfinite(out.flight_time_s)):
             raise RuntimeError(f"the flight core returned a non-finite landing for the release "
                                f"{dict(zip(ACTION_NAMES, r, strict=True))} with wind {w}")
         info: dict[str, Any] = {f"release_{n}": v for n, v in zip(ACTION_NAMES, r, strict=True)}
-        info.update(landing_x=out.landing_x, landing_y=out.landing_y, flight_time=out.flight_time_s,
+        info.update(range_m=out.range_m, lateral_m=out.lateral_m, flight_time_s=out.flight_time_s,
                     peak_height=out.peak_height_m, landing_speed=out.landing_speed_m_s, landed=out.landed,
                     wind_x=w[0], wind_y=w[1], wind_z=w[2])
         reward, info = self._score(info, target)
@@ -402,9 +410,12 @@ class FrisbeeThrowEnv(gym.Env[np.ndarray, np.ndarray]):
     Every episode is one throw: ``terminated=True`` after the first step, never ``truncated``.
 
     ## Info
-    ``release_speed/spin/pitch/roll/aoa`` (flown), ``landing_x``, ``landing_y`` (m), ``flight_time`` (s),
+    ``release_speed/spin/pitch/roll/aoa`` (flown), ``range_m`` (x at landing), ``lateral_m`` (y at landing),
+    ``flight_time_s``,
     ``peak_height`` (m), ``landing_speed`` (m/s), ``landed`` (False if ``t_end`` came first), ``wind_x/y/z``,
     the ``reward_*`` parts, and in target mode ``target_x``, ``target_y``, ``miss_distance``, ``hit``.
+    Deprecated, for one release: ``landing_x``, ``landing_y``, ``flight_time``, the same values as
+    ``range_m``, ``lateral_m``, ``flight_time_s`` (:data:`frisbee_gym.envs.info_keys.DEPRECATED_INFO_KEYS`).
 
     ## Arguments
     ``gym.make("FrisbeeThrow-v0", reward="distance", ...)`` with:
@@ -540,10 +551,10 @@ class FrisbeeThrowEnv(gym.Env[np.ndarray, np.ndarray]):
 
         tracks = [] if self._last is None else [self._trajectory()]
         target = self._target if self.task.has_target else None
-        title = "FrisbeeThrow-v0"
+        title = FRISBEE_THROW_ID
         if self._last is not None:
             i = self._last["info"]
-            title += f": {i['landing_x']:.1f} m downrange, {i['flight_time']:.2f} s"
+            title += f": {i['range_m']:.1f} m downrange, {i['flight_time_s']:.2f} s"
         frame = flight_rgb(
             tracks,
             target=target,

@@ -78,10 +78,10 @@ class TargetSpec:
             out[..., k] = lo + (s[..., k] + 1.0) * 0.5 * (hi - lo)
         return out
 
-    def score(self, landing_x: Any, landing_y: Any, target_x: Any, target_y: Any) -> dict[str, Any]:
+    def score(self, range_m: Any, lateral_m: Any, target_x: Any, target_y: Any) -> dict[str, Any]:
         """``miss_distance``, ``hit`` and the reward parts ``reward_miss`` and ``reward_hit`` (they sum to
-        the reward), for scalars or arrays alike."""
-        miss = np.hypot(np.subtract(landing_x, target_x), np.subtract(landing_y, target_y))
+        the reward) of a landing at (``range_m``, ``lateral_m``), for scalars or arrays alike."""
+        miss = np.hypot(np.subtract(range_m, target_x), np.subtract(lateral_m, target_y))
         hit = miss <= self.hit_radius
         return {"miss_distance": miss, "hit": hit, "reward_miss": -self.miss_weight * miss,
                 "reward_hit": np.where(hit, self.hit_bonus, 0.0)}

@@ -7,9 +7,10 @@ arguments. rl-zoo3 reads a Python module given as its config, so from a plain in
     python -m rl_zoo3.train --algo ppo --env FrisbeeThrow-v0 --gym-packages frisbee_gym \\
         --conf-file frisbee_gym.hyperparams.ppo
 
-The repository's ``train.py`` (``agents/sb3.py``) reads the same dicts, so the tuned values have one
-home. Plain data: nothing here imports torch or Stable-Baselines3. rl-zoo3 needs the module-level
-``hyperparams`` dicts; treat them as read-only and take copies with :func:`zoo_hyperparams`.
+The repository's ``train.py`` (``agents/sb3.py``) reads the same dicts through :func:`hyperparameters`,
+:func:`default_n_envs` and :func:`default_timesteps`, so the tuned values have one home. Plain data:
+nothing here imports torch or Stable-Baselines3. rl-zoo3 needs the module-level ``hyperparams`` dicts;
+treat them as read-only and take copies with :func:`zoo_hyperparams`.
 
 :data:`TRAIN_ENV_KWARGS` holds the env keyword arguments that ``train.py`` trains and evaluates with by
 default (the hyperparameters were tuned with them); the envs' own defaults stay the plain setting
@@ -24,13 +25,16 @@ from collections.abc import Mapping
 from types import MappingProxyType
 from typing import Any
 
+from frisbee_gym.envs import ARM_THROW_ID
+
 ALGOS = ("ppo", "sac")
 ZOO_ONLY_KEYS = ("n_envs", "n_timesteps", "policy")
+FALLBACK_N_ENVS = 8  # training envs for an env with no tuned entry
 #: train.py's default env keyword arguments per env id (read-only; copies from :func:`train_env_kwargs`).
 #: ArmThrow-v0: the residual action mode around the hand-crafted computed-torque throw, with the release
 #: as a residual too (docs/arm.md, "Agents": the means and why).
 TRAIN_ENV_KWARGS: Mapping[str, Mapping[str, Any]] = MappingProxyType(
-    {"ArmThrow-v0": MappingProxyType({"action_mode": "residual"})}
+    {ARM_THROW_ID: MappingProxyType({"action_mode": "residual"})}
 )
 
 
@@ -53,3 +57,31 @@ def zoo_hyperparams(algo: str, env_id: str) -> dict[str, Any]:
     if key not in table:
         raise ValueError(f"no tuned {algo} hyperparameters for {env_id!r}; known: {sorted(table)}")
     return copy.deepcopy(table[key])
+
+
+def _tuned(algo: str, env_id: str) -> dict[str, Any]:
+    """rl-zoo3's tuned entry for ``algo`` on ``env_id`` here, or {}."""
+    try:
+        return zoo_hyperparams(algo, env_id)
+    except ValueError:
+        return {}
+
+
+def hyperparameters(algo: str, env_id: str) -> dict[str, Any]:
+    """The tuned SB3 keyword arguments for ``algo`` on ``env_id`` (SB3 defaults for unknown envs).
+
+    They are the rl-zoo3 entries less the zoo-only keys (``n_envs``, ``n_timesteps``, ``policy``), so
+    ``train.py`` and rl-zoo3 train with the same settings.
+    """
+    return {k: v for k, v in _tuned(algo, env_id).items() if k not in ZOO_ONLY_KEYS}
+
+
+def default_n_envs(algo: str, env_id: str) -> int:
+    """The tuned number of training envs (``n_envs`` of the rl-zoo3 entry)."""
+    return int(_tuned(algo, env_id).get("n_envs", FALLBACK_N_ENVS))
+
+
+def default_timesteps(algo: str, env_id: str) -> int | None:
+    """The tuned training budget (``n_timesteps`` of the rl-zoo3 entry); None for unknown envs."""
+    n = _tuned(algo, env_id).get("n_timesteps")
+    return None if n is None else int(n)

@@ -1,10 +1,12 @@
 """PPO for both envs (rl-zoo3 format; see :mod:`frisbee_gym.hyperparams`)."""
 
+from frisbee_gym.envs import ARM_THROW_ID, FRISBEE_THROW_ID
+
 hyperparams = {
     # Bandit-like one-step env: every transition is terminal, so gamma and GAE do not matter; what
     # matters is many throws per update, several epochs over them, and a policy std that shrinks as the
     # mean converges. 40k steps reach the search oracle's range in distance mode (docs/results.md).
-    "FrisbeeThrow-v0": dict(
+    FRISBEE_THROW_ID: dict(
         n_envs=64,
         n_timesteps=40_000,
         policy="MlpPolicy",
@@ -23,7 +25,7 @@ hyperparams = {
     # Episodes are ~75 control steps with the reward at the end, so gamma is close to 1; torques start
     # small. With train.py's default env keyword arguments (TRAIN_ENV_KWARGS: the residual action mode)
     # these beat the hand-crafted throw on seeds 0-2 (docs/arm.md, "Agents").
-    "ArmThrow-v0": dict(
+    ARM_THROW_ID: dict(
         n_envs=8,
         n_timesteps=150_000,
         policy="MlpPolicy",

@@ -1,7 +1,9 @@
 """SAC for both envs (rl-zoo3 format; see :mod:`frisbee_gym.hyperparams`)."""
 
+from frisbee_gym.envs import ARM_THROW_ID, FRISBEE_THROW_ID
+
 hyperparams = {
-    "FrisbeeThrow-v0": dict(
+    FRISBEE_THROW_ID: dict(
         n_envs=16,
         n_timesteps=40_000,
         policy="MlpPolicy",
@@ -18,7 +20,7 @@ hyperparams = {
     # Tuned with train.py's default env keyword arguments for ArmThrow-v0 (TRAIN_ENV_KWARGS: the residual
     # action mode, docs/arm.md). Eight envs and two gradient steps per vector step: the same updates per
     # env step as four envs and one, at half the Python loop iterations per env step.
-    "ArmThrow-v0": dict(
+    ARM_THROW_ID: dict(
         n_envs=8,
         n_timesteps=100_000,
         policy="MlpPolicy",

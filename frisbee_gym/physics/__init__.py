@@ -16,7 +16,17 @@ from .coefficients import (
     get_model,
 )
 from .disc import Air, Disc
-from .flight import Flyer, ReleaseOutcome, aero_coefficients, aero_loads, param_matrix, simulate, simulate_batch
+from .flight import (
+    FLIGHT_INTEGRATOR,
+    METHOD_NAMES,
+    Flyer,
+    ReleaseOutcome,
+    aero_coefficients,
+    aero_loads,
+    param_matrix,
+    simulate,
+    simulate_batch,
+)
 from .frames import (
     Release,
     normal_up,
@@ -30,6 +40,7 @@ from .result import BatchResult, FlightResult
 
 __all__ = [
     "COEFFICIENT_NAMES", "EXTRA_BASIS", "EXTRA_NAMES", "MODEL_NAMES", "N_PARAMS", "PARAM_INDEX", "PARAM_NAMES",
+    "FLIGHT_INTEGRATOR", "METHOD_NAMES",
     "AeroModel", "get_model", "Air", "Disc", "Flyer", "ReleaseOutcome", "aero_coefficients", "aero_loads",
     "param_matrix",
     "simulate", "simulate_batch", "Release", "normal_up", "pose_to_state", "public_to_thesis", "release_state",

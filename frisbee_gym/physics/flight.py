@@ -8,10 +8,11 @@ output, not taken as the last step. A single flight is the batch with N = 1.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Literal, NamedTuple
+from types import MappingProxyType
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 
@@ -28,6 +29,12 @@ ATOL = 1e-8
 #: Largest step, s, per integrator (``method``). DP5's is 0.05 s; the IMEX method's step is set by
 #: accuracy alone (see :mod:`.kernels`), capped so that apex and landing stay well resolved.
 H_MAX_METHOD = {"dp5": 0.05, "ark3": 0.5}
+#: The integrator names ``method`` takes.
+METHOD_NAMES = tuple(H_MAX_METHOD)
+#: The fast setting the envs fly every released disc with, and :class:`Flyer`'s default: IMEX ``ark3`` at
+#: rtol 3e-3 (over 4,000 random releases the landing is within 0.6 mm of the converged solution at the
+#: median and 2 cm at the 99th percentile, docs/envs.md). Read-only; pass it as ``**FLIGHT_INTEGRATOR``.
+FLIGHT_INTEGRATOR: Mapping[str, Any] = MappingProxyType({"method": "ark3", "rtol": 3e-3, "atol": 3e-4})
 MAX_STEPS = 200_000
 _WIND = PARAM_INDEX["wind_x"]
 #: Above this many flights the batch runs on all cores (numba prange).
@@ -434,13 +441,17 @@ def aero_coefficients(alpha: np.ndarray | Sequence[float] | float, *, model: Aer
 
 
 class ReleaseOutcome(NamedTuple):
-    """Where one release lands (:meth:`Flyer.fly_release`); public frame, SI units."""
+    """Where one release lands (:meth:`Flyer.fly_release`); public frame, SI units.
+
+    ``range_m`` / ``lateral_m`` are x / y at landing (or at ``t_end``), the names
+    :class:`~frisbee_gym.physics.FlightResult` uses.
+    """
 
     landed: bool
     flight_time_s: float
     peak_height_m: float
-    landing_x: float
-    landing_y: float
+    range_m: float
+    lateral_m: float
     landing_speed_m_s: float
     n_rhs: int
     failed: bool
@@ -450,11 +461,11 @@ class ReleaseOutcome(NamedTuple):
 class Flyer:
     """The flight core prepared for many single flights of one model, disc and air.
 
-    ``Flyer(model=..., method="ark3", rtol=3e-3, atol=3e-4).fly_release(speed=14, spin=50, pitch=11,
-    roll=0, aoa=5)`` flies one release with one compiled call: the parameter row, tables and settings are
-    validated once, here, and the release state is built inside the kernel. It is what the envs call per
-    step; :func:`simulate` and :func:`simulate_batch` are the general entry points (trajectories,
-    batches, any initial state), and give the same landing for the same settings.
+    ``Flyer(model=...).fly_release(speed=14, spin=50, pitch=11, roll=0, aoa=5)`` flies one release
+    (by default at :data:`FLIGHT_INTEGRATOR`, the envs' setting) with one compiled call: the parameter
+    row, tables and settings are validated once, here, and the release state is built inside the kernel.
+    It is what the envs call per step; :func:`simulate` and :func:`simulate_batch` are the general entry
+    points (trajectories, batches, any initial state), and give the same landing for the same settings.
 
     Attributes:
         model, disc, air: as for :func:`simulate_batch` (``air.wind`` is the default wind).
@@ -464,9 +475,9 @@ class Flyer:
     model: AeroModel | str = "potts-crowther"
     disc: Disc | None = None
     air: Air | None = None
-    method: Method = "ark3"
-    rtol: float = 3e-3
-    atol: float = 3e-4
+    method: Method = FLIGHT_INTEGRATOR["method"]
+    rtol: float = FLIGHT_INTEGRATOR["rtol"]
+    atol: float = FLIGHT_INTEGRATOR["atol"]
     h_max: float | None = None
     t_end: float = 30.0
     ground: bool = True
