@@ -13,12 +13,17 @@ Examples::
     python train.py --env ArmThrow-v0 --algo handcrafted
     python train.py --env ArmThrow-v0 --algo ppo --seed 1   # the tuned default: residual action mode
     python train.py --env ArmThrow-v0 --algo ppo --plain-env  # the env's own plain setting
+    python train.py --algo ppo --load runs/ppo_distance.zip   # evaluate a saved model, no training
 
 For ``ArmThrow-v0`` train.py trains and evaluates with the env keyword arguments of
 ``frisbee_gym.hyperparams.TRAIN_ENV_KWARGS`` (the residual action mode around the hand-crafted throw;
 docs/arm.md), then ``--reward``, then ``--env-kwargs`` on top; ``--plain-env`` drops them (the env's own
 defaults: sparse reward, raw torques).
     python train.py --algo ppo --save runs/ppo_distance.zip --tensorboard-log runs/tb
+
+Only PPO and SAC need Stable-Baselines3 and torch (the ``rl`` extra), and train.py imports them only
+for those: ``--algo random``, ``handcrafted`` and ``oracle`` run in a plain install
+(:mod:`agents.evaluate`).
 """
 
 from __future__ import annotations
@@ -29,16 +34,18 @@ import sys
 import time
 from typing import Any
 
-ALGOS = ("ppo", "sac", "handcrafted", "oracle", "random")
-FRISBEE = "FrisbeeThrow-v0"
-ARM = "ArmThrow-v0"
+from agents.evaluate import BASELINES, TRAINED, evaluate_agents, format_table, load_trained, make_baseline
+from frisbee_gym.envs import ARM_THROW_ID, ENV_IDS, FRISBEE_THROW_ID
+
+ALGOS = TRAINED + BASELINES
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p = argparse.ArgumentParser(
         description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    p.add_argument("--env", default=FRISBEE, help=f"environment id ({FRISBEE} or {ARM}; default {FRISBEE})")
+    p.add_argument("--env", default=FRISBEE_THROW_ID,
+                   help=f"environment id ({' or '.join(ENV_IDS)}; default {FRISBEE_THROW_ID})")
     p.add_argument(
         "--algo",
         choices=ALGOS,
@@ -55,7 +62,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         default=None,
         help="reward mode, both envs (default distance)",
     )
-    p.add_argument("--wind", choices=("none", "random"), default="none", help=f"{FRISBEE} wind (default none)")
+    p.add_argument("--wind", choices=("none", "random"), default="none", help=f"{FRISBEE_THROW_ID} wind (default none)")
     p.add_argument("--n-envs", type=int, default=None, help="parallel envs for training (default: tuned)")
     p.add_argument("--env-kwargs", default=None, metavar="JSON",
                    help='more env keyword arguments as a JSON object, e.g. \'{"release_alpha_range_deg": [-10, 30]}\'')
@@ -63,6 +70,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                    help="the env's own defaults, without train.py's tuned env keyword arguments (ArmThrow-v0)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.add_argument("--save", default=None, help="save the trained SB3 model to this path")
+    p.add_argument("--load", default=None, metavar="PATH",
+                   help="evaluate this saved SB3 model of --algo (ppo or sac) instead of training one")
     p.add_argument("--tensorboard-log", default=None,
                    help="tensorboard log dir ('' for none; default runs/tensorboard when tensorboard is installed)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -72,16 +81,18 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     if args.timesteps is not None and args.timesteps < 1:
         p.error("--timesteps must be >= 1")
     env = args.env.split(":")[-1]
-    if env not in (FRISBEE, ARM):
-        p.error(f"--env must be {FRISBEE} or {ARM}, got {args.env!r}")
+    if env not in ENV_IDS:
+        p.error(f"--env must be {FRISBEE_THROW_ID} or {ARM_THROW_ID}, got {args.env!r}")
     args.env = env
-    if env == ARM and args.algo == "oracle":
+    if env == ARM_THROW_ID and args.algo == "oracle":
         p.error(
-            f"--algo oracle is defined only for {FRISBEE}: the oracle searches release conditions over the "
-            f"batched flight simulator, and {ARM} has no such batched search"
+            f"--algo oracle is defined only for {FRISBEE_THROW_ID}: the oracle searches release conditions over the "
+            f"batched flight simulator, and {ARM_THROW_ID} has no such batched search"
         )
-    if env == ARM and args.wind != "none":
-        p.error(f"--wind applies to {FRISBEE} only")
+    if args.load is not None and args.algo not in TRAINED:
+        p.error(f"--load needs --algo {' or '.join(TRAINED)}")
+    if env == ARM_THROW_ID and args.wind != "none":
+        p.error(f"--wind applies to {FRISBEE_THROW_ID} only")
     extra = {}
     if args.env_kwargs is not None:
         try:
@@ -98,9 +109,9 @@ def env_kwargs(args: argparse.Namespace) -> dict[str, Any]:
     from frisbee_gym.hyperparams import train_env_kwargs
 
     kw: dict[str, Any] = {} if getattr(args, "plain_env", False) else train_env_kwargs(args.env)
-    if args.env == ARM and args.reward is not None:
+    if args.env == ARM_THROW_ID and args.reward is not None:
         kw["reward"] = args.reward
-    if args.env == FRISBEE:
+    if args.env == FRISBEE_THROW_ID:
         kw["reward"] = args.reward or "distance"
         if args.wind == "random":
             kw["wind"] = "random"
@@ -109,65 +120,39 @@ def env_kwargs(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def make_agent(name: str, args: argparse.Namespace, kwargs: dict[str, Any], progress: bool) -> tuple[Any, float]:
-    """The agent for ``name`` and the seconds spent training or preparing it."""
-    import gymnasium as gym
-
-    import frisbee_gym  # noqa: F401
-
+    """The agent for ``name`` and the seconds spent training, loading or preparing it."""
     t0 = time.perf_counter()
-    if name in ("ppo", "sac"):
-        from agents.sb3 import train
+    if name in BASELINES:
+        agent = make_baseline(name, args.env, env_kwargs=kwargs, seed=args.seed, progress=progress)
+        return agent, time.perf_counter() - t0
+    if args.load is not None:
+        return load_trained(name, args.load), time.perf_counter() - t0
+    from agents.sb3 import train
 
-        tb = args.tensorboard_log
-        if tb is None:  # the default: log only if the optional tensorboard package is there
-            import importlib.util
+    tb = args.tensorboard_log
+    if tb is None:  # the default: log only if the optional tensorboard package is there
+        import importlib.util
 
-            tb = "runs/tensorboard" if importlib.util.find_spec("tensorboard") is not None else None
-        tb = tb or None
-        model = train(
-            name,
-            args.env,
-            timesteps=args.timesteps,
-            seed=args.seed,
-            env_kwargs=kwargs,
-            n_envs=args.n_envs,
-            tensorboard_log=tb,
-            progress=progress,
-        )
-        if args.save:
-            model.save(args.save)
-        return model, time.perf_counter() - t0
-    if args.env == ARM:
-        env = gym.make(ARM, **kwargs)
-        if name == "handcrafted":
-            from agents.arm import ArmHandcrafted
-
-            return ArmHandcrafted(env), time.perf_counter() - t0
-        from agents.baselines import RandomAgent
-
-        return RandomAgent(env, seed=args.seed), time.perf_counter() - t0
-    from agents.baselines import HandcraftedThrow, OracleAgent, RandomAgent
-    from frisbee_gym.envs.frisbee_throw import ThrowTask
-
-    cfg = ThrowTask(**kwargs)
-    if name == "random":
-        return RandomAgent(cfg.action_space(), seed=args.seed), 0.0
-    if name == "handcrafted":
-        return HandcraftedThrow(cfg), 0.0
-    # one search per distinct observation: distance mode without wind has one, target mode one per episode
-    size = (
-        dict(population=256, iterations=10)
-        if not cfg.has_target and not cfg.has_wind
-        else dict(population=128, iterations=6)
+        tb = "runs/tensorboard" if importlib.util.find_spec("tensorboard") is not None else None
+    model = train(
+        name,
+        args.env,
+        timesteps=args.timesteps,
+        seed=args.seed,
+        env_kwargs=kwargs,
+        n_envs=args.n_envs,
+        tensorboard_log=tb or None,
+        progress=progress,
     )
-    oracle = OracleAgent(cfg, seed=args.seed, show_progress=progress, **size)
-    return oracle, 0.0
+    if args.save:
+        model.save(args.save)
+    return model, time.perf_counter() - t0
 
 
 RL_EXTRA_HINT = (
-    "train.py needs Stable-Baselines3 and torch, the 'rl' extra of frisbee-gym (not part of a plain "
+    "PPO and SAC need Stable-Baselines3 and torch, the 'rl' extra of frisbee-gym (not part of a plain "
     "install): pip install torch==2.13.0 (the CPU wheel first), then pip install -e \".[rl]\" "
-    "(or \".[dev]\", which includes it)"
+    "(or \".[dev]\", which includes it); --algo random, handcrafted and oracle run without them"
 )
 
 
@@ -180,33 +165,36 @@ def require_rl_extra() -> None:
         raise SystemExit(f"{RL_EXTRA_HINT}; missing: {', '.join(missing)}")
 
 
+def agent_names(args: argparse.Namespace) -> list[str]:
+    """The agents of the run: ``--algo``, or the table of random, handcrafted, ppo (and oracle)."""
+    if args.algo is not None:
+        return [args.algo]
+    return ["random", "handcrafted", "ppo"] + (["oracle"] if args.env == FRISBEE_THROW_ID else [])
+
+
 def run(argv: list[str] | None = None) -> dict[str, Any]:
     args = parse_args(argv)
-    require_rl_extra()
+    names = agent_names(args)
+    if any(n in TRAINED for n in names):
+        require_rl_extra()
     t_start = time.perf_counter()
     kwargs = env_kwargs(args)
     progress = not args.no_progress and not args.json
-    if args.algo is not None:
-        names = [args.algo]
-    else:
-        names = ["random", "handcrafted", "ppo"] + (["oracle"] if args.env == FRISBEE else [])
-    from agents.sb3 import evaluate
-
-    rows: dict[str, dict[str, Any]] = {}
+    agents: dict[str, tuple[Any, float]] = {}
     for name in names:
         try:
-            agent, seconds = make_agent(name, args, kwargs, progress)
+            agents[name] = make_agent(name, args, kwargs, progress)
         except ImportError as err:  # an optional package the agent needs
             raise SystemExit(f"cannot build {name} for {args.env}: {err}") from err
-        ev = evaluate(agent, args.env, n_episodes=args.eval_episodes, seed=args.eval_seed, env_kwargs=kwargs)
-        rows[name] = dict(ev.as_dict(), prepare_seconds=seconds)
+    rows = evaluate_agents(agents, args.env, n_episodes=args.eval_episodes, seed=args.eval_seed, env_kwargs=kwargs)
     main = args.algo or "ppo"
+    trained_here = main in TRAINED and args.load is None
     out: dict[str, Any] = dict(
         env=args.env,
         algo=main,
         env_kwargs=kwargs,
         seed=args.seed,
-        timesteps=effective_timesteps(main, args.env, args.timesteps),
+        timesteps=effective_timesteps(main, args.env, args.timesteps) if trained_here else None,
         eval_seed=args.eval_seed,
         mean_reward=rows[main]["mean_reward"],
         std_reward=rows[main]["std_reward"],
@@ -215,47 +203,17 @@ def run(argv: list[str] | None = None) -> dict[str, Any]:
         rows=rows,
         total_seconds=time.perf_counter() - t_start,
     )
-    if args.json:
-        print(json.dumps(out))
-    else:
-        print(format_table(out))
+    print(json.dumps(out) if args.json else format_table(out))
     return out
 
 
 def effective_timesteps(algo: str, env_id: str, timesteps: int | None) -> int | None:
     """The training budget actually used (the tuned default when --timesteps is not given)."""
-    if algo not in ("ppo", "sac"):
+    if algo not in TRAINED:
         return None
-    from agents.sb3 import default_timesteps
+    from frisbee_gym.hyperparams import default_timesteps
 
     return int(timesteps) if timesteps is not None else default_timesteps(algo, env_id)
-
-
-def format_table(out: dict[str, Any]) -> str:
-    rows = out["rows"]
-    oracle = rows.get("oracle", {}).get("mean_reward")
-    extra = [
-        k for k in ("landing_x", "hit", "miss_distance", "flight_time") if k in next(iter(rows.values()))["env_means"]
-    ]
-    head = f"{'agent':<12} {'mean reward':>12} {'+- std':>8}"
-    head += f" {'% oracle':>9}" if oracle else ""
-    head += "".join(f" {k:>13}" for k in extra) + f" {'seconds':>8}"
-    n = out["n_episodes"]
-    lines = [
-        f"{out['env']} {out['env_kwargs']}: {n} evaluation episodes, "
-        f"seeds {out['eval_seed']}..{out['eval_seed'] + n - 1}",
-        head,
-        "-" * len(head),
-    ]
-    for name, r in rows.items():
-        line = f"{name:<12} {r['mean_reward']:>12.3f} {r['std_reward']:>8.3f}"
-        if oracle:
-            line += f" {100.0 * r['mean_reward'] / oracle:>8.1f}%"
-        line += "".join(f" {r['env_means'].get(k, float('nan')):>13.3f}" for k in extra)
-        line += f" {r['prepare_seconds'] + r['seconds']:>8.1f}"
-        lines.append(line)
-    lines.append(f"total {out['total_seconds']:.1f} s")
-    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:

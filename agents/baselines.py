@@ -17,6 +17,8 @@ All three have Stable-Baselines3's ``predict(obs, state=None, episode_start=None
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -138,6 +140,12 @@ class OracleAgent:
         self.show_progress = show_progress
         self._cache: dict[bytes, tuple[np.ndarray, float]] = {}
         self.n_simulated = 0
+
+    @property
+    def searched(self) -> Mapping[bytes, tuple[np.ndarray, float]]:
+        """The observations searched so far (their float32 bytes) -> (best action (5,), its noise-free
+        reward), read-only."""
+        return MappingProxyType(self._cache)
 
     def _score(self, actions: np.ndarray, targets: np.ndarray, winds: np.ndarray) -> np.ndarray:
         """Noise-free rewards (n, p) of actions (n, p, 5) for n observations."""

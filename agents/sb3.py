@@ -1,59 +1,26 @@
-"""Stable-Baselines3 helpers: training environments, tuned hyperparameters, training and evaluation.
+"""Stable-Baselines3 helpers: training environments, tuned hyperparameters and training.
 
 ``FrisbeeThrow-v0`` trains on the native batched env through :class:`FrisbeeThrowSB3VecEnv` (one
 ``simulate_batch`` call per vector step; the adapter lives here, not in ``frisbee_gym.envs``, so that
-the envs never import SB3 or torch) and is evaluated on the native vector env: ``n`` evaluation
-episodes are one batched step of ``n`` sub-envs seeded ``seed, seed + 1, ...``, which equals ``n`` single
-envs reset with those seeds. Other envs (``ArmThrow-v0``) use SB3's ``make_vec_env`` and are evaluated
-episode by episode on single envs seeded the same way.
+the envs never import SB3 or torch). Other envs (``ArmThrow-v0``) use SB3's ``make_vec_env``. The
+evaluation needs no SB3 and lives in :mod:`agents.evaluate`.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
+from agents.evaluate import is_frisbee
+from frisbee_gym.envs import FRISBEE_THROW_ID
 from frisbee_gym.envs.frisbee_throw import ThrowTask
 from frisbee_gym.envs.vector import FrisbeeThrowVectorEnv
-from frisbee_gym.hyperparams import ZOO_ONLY_KEYS, zoo_hyperparams
-
-FRISBEE_ID = "FrisbeeThrow-v0"
-FALLBACK_N_ENVS = 8  # for an env with no tuned entry in frisbee_gym.hyperparams
-
-
-def _tuned(algo: str, env_id: str) -> dict[str, Any]:
-    """rl-zoo3's tuned entry for ``algo`` on ``env_id`` from :mod:`frisbee_gym.hyperparams`, or {}."""
-    try:
-        return zoo_hyperparams(algo, env_id)
-    except ValueError:
-        return {}
-
-
-def hyperparameters(algo: str, env_id: str) -> dict[str, Any]:
-    """The tuned SB3 keyword arguments for ``algo`` on ``env_id`` (SB3 defaults for unknown envs).
-
-    They are :mod:`frisbee_gym.hyperparams`' rl-zoo3 entries less the zoo-only keys (``n_envs``,
-    ``n_timesteps``, ``policy``), so ``train.py`` and rl-zoo3 train with the same settings.
-    """
-    return {k: v for k, v in _tuned(algo, env_id).items() if k not in ZOO_ONLY_KEYS}
-
-
-def default_n_envs(algo: str, env_id: str) -> int:
-    """The tuned number of training envs (``n_envs`` of the rl-zoo3 entry)."""
-    return int(_tuned(algo, env_id).get("n_envs", FALLBACK_N_ENVS))
-
-
-def default_timesteps(algo: str, env_id: str) -> int | None:
-    """The tuned training budget (``n_timesteps`` of the rl-zoo3 entry); None for unknown envs."""
-    n = _tuned(algo, env_id).get("n_timesteps")
-    return None if n is None else int(n)
+from frisbee_gym.hyperparams import default_n_envs, default_timesteps, hyperparameters
 
 
 class FrisbeeThrowSB3VecEnv(VecEnv):
@@ -158,10 +125,6 @@ class TqdmCallback(BaseCallback):
             self._bar.close()
 
 
-def is_frisbee(env_id: str) -> bool:
-    return env_id.split(":")[-1] == FRISBEE_ID
-
-
 def make_train_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any] | None = None) -> Any:
     """An SB3 ``VecEnv``: the native batched adapter for FrisbeeThrow, ``make_vec_env`` otherwise."""
     import frisbee_gym  # noqa: F401  (registers the envs)
@@ -178,7 +141,7 @@ def make_train_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, An
 
 def train(
     algo: str,
-    env_id: str = FRISBEE_ID,
+    env_id: str = FRISBEE_THROW_ID,
     *,
     timesteps: int | None = None,
     seed: int = 0,
@@ -215,88 +178,3 @@ def train(
     callbacks = [TqdmCallback(timesteps, desc=f"{algo.upper()} {env_id.split(':')[-1]}")] if progress else []
     model.learn(total_timesteps=timesteps, callback=callbacks, tb_log_name=f"{algo}_{env_id.split(':')[-1]}_s{seed}")
     return model
-
-
-@dataclass
-class Evaluation:
-    """Mean and std of the episode return over ``n_episodes`` seeded episodes, plus the env's own means."""
-
-    mean_reward: float
-    std_reward: float
-    n_episodes: int
-    env_means: dict[str, float] = field(default_factory=dict)
-    seconds: float = 0.0
-
-    def as_dict(self) -> dict[str, Any]:
-        return dict(
-            mean_reward=self.mean_reward,
-            std_reward=self.std_reward,
-            n_episodes=self.n_episodes,
-            env_means=self.env_means,
-            seconds=self.seconds,
-        )
-
-
-def _means(info: dict[str, Any]) -> dict[str, float]:
-    out = {}
-    for k, v in info.items():
-        if k.startswith("_"):
-            continue
-        arr = np.asarray(v)
-        if arr.dtype.kind in "biuf" and arr.size:
-            out[k] = float(np.mean(arr.astype(float)))
-    return out
-
-
-def evaluate(
-    agent: Any,
-    env_id: str = FRISBEE_ID,
-    *,
-    n_episodes: int = 100,
-    seed: int = 10_000,
-    env_kwargs: dict[str, Any] | None = None,
-    deterministic: bool = True,
-) -> Evaluation:
-    """Evaluate an agent with SB3's ``predict`` over ``n_episodes`` episodes seeded ``seed + i``."""
-    import frisbee_gym  # noqa: F401
-
-    if n_episodes < 1:
-        raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
-    t0 = time.perf_counter()
-    env_kwargs = dict(env_kwargs or {})
-    if is_frisbee(env_id):
-        venv = FrisbeeThrowVectorEnv(n_episodes, **env_kwargs)
-        obs, _ = venv.reset(seed=seed)
-        action, _ = agent.predict(obs, deterministic=deterministic)
-        _, rewards, _, _, info = venv.step(np.asarray(action))
-        returns = np.asarray(rewards, float)
-        means = _means(info["final_info"])
-    else:
-        env = gym.make(env_id, **env_kwargs)
-        returns_list, infos = [], []
-        for i in range(n_episodes):
-            obs, _ = env.reset(seed=seed + i)
-            total, done, info = 0.0, False, {}
-            while not done:
-                action, _ = agent.predict(obs, deterministic=deterministic)
-                obs, r, term, trunc, info = env.step(action)
-                total += float(r)
-                done = term or trunc
-            returns_list.append(total)
-            infos.append(info)
-        env.close()
-        returns = np.asarray(returns_list)
-        keys = {k for d in infos for k in d}
-        means = {}
-        for k in sorted(keys):
-            vals = [d[k] for d in infos if k in d]
-            arr = np.asarray(vals)
-            if arr.dtype.kind in "biuf" and arr.ndim == 1 and len(vals) == len(infos):
-                means[k] = float(np.mean(arr.astype(float)))
-    return Evaluation(
-        mean_reward=float(np.mean(returns)),
-        std_reward=float(np.std(returns)),
-        n_episodes=int(n_episodes),
-        env_means=means,
-        seconds=time.perf_counter() - t0,
-    )
