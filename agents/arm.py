@@ -40,7 +40,6 @@ class ArmHandcrafted:
         self.release_time = float(release_time)
         self.law = ComputedTorque(reference=base.reference, torso=base.torso, dp=base.setup.dp, dt=base.dt,
                                   kp=self.kp, kd=self.kd)
-        self.last_torque = np.zeros(6)
         self.last_unclipped = np.zeros(6)
 
     def demand(self, t: float, q: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -66,7 +65,6 @@ class ArmHandcrafted:
             tau = self.torque(t, o[0:6], o[6:12])
             self.last_unclipped = tau
             a = np.clip(tau / self.env.torque_limits, -1.0, 1.0)
-            self.last_torque = a * self.env.torque_limits
             actions[k, :6] = self._residual(t, o, a) if self.env.action_mode == "residual" else a
             actions[k, 6] = -1.0
         return (actions[0] if single else actions), None
@@ -168,8 +166,8 @@ def main() -> None:
         plot(rep, args.plot)
     i = rep["info"]
     rows = [
-        ("release speed (m/s)", i["release_speed"], "12.7 +- 0.92"),
-        ("release spin (rad/s)", i["release_spin"], "46.5 +- 3.7"),
+        ("release speed (m/s)", i["release_speed"], "{} +- {}".format(*K.RELEASE_SPEED)),
+        ("release spin (rad/s)", i["release_spin"], "{} +- {}".format(*K.RELEASE_SPIN)),
         ("angle of attack alpha (deg)", i["release_alpha"], "0 - 15"),
         ("pitch / roll (deg)", f"{i['release_pitch']:.1f} / {i['release_roll']:.1f}", "-"),
         ("release height (m)", i["release_height"], "-"),
@@ -178,8 +176,8 @@ def main() -> None:
         ("disc KE total (J)", i["release_kinetic_energy"], f"{K.DISC_KE}"),
         ("  translational / rotational (J)", f"{i['release_kinetic_energy_translational']:.2f} / "
          f"{i['release_kinetic_energy_rotational']:.2f}", "14.3 / 2.5"),
-        ("joint work at release (J)", i["work"], "35 (also 34)"),
-        ("  same, disc massless (App. C)", rep["work_massless_disc"], "35 (also 34)"),
+        ("joint work at release (J)", i["work"], f"{K.WORK_AT_RELEASE:g} (also 34)"),
+        ("  same, disc massless (App. C)", rep["work_massless_disc"], f"{K.WORK_AT_RELEASE:g} (also 34)"),
         ("distance downrange (m)", i["range_m"], "-"),
     ]
     names = ("horiz. adduction", "adduction", "ext. rotation", "elbow flexion", "pronation", "wrist flexion")
@@ -188,8 +186,10 @@ def main() -> None:
     for name, val, ref in rows:
         v = f"{val:14.2f}" if isinstance(val, float) else f"{val:>14s}"
         print(f"{name:34s} {v}   {ref}")
-    thesis_peak = {"horiz. adduction": "34", "adduction": "36", "ext. rotation": "-12", "wrist flexion": "1",
-                   "elbow flexion": "+12 at release"}
+    peak_key = {"horiz. adduction": "horizontal adduction", "adduction": "adduction", "ext. rotation": "rotation",
+                "wrist flexion": "wrist"}  # the names of kinematics.PEAK_TORQUES
+    thesis_peak = {n: f"{K.PEAK_TORQUES[key]:g}" for n, key in peak_key.items()}
+    thesis_peak["elbow flexion"] = "+12 at release"
     print(f"\n{'joint':18s} {'peak torque':>12s} {'(massless)':>10s} {'at release':>11s} {'power@rel':>10s} "
           f"{'work':>7s}  thesis")
     for k, n in enumerate(names):

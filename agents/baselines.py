@@ -55,9 +55,7 @@ def decode_observation(cfg: ThrowTask, obs: Any) -> tuple[np.ndarray, np.ndarray
     winds = np.zeros((n, 3))
     col = 1
     if cfg.has_target:
-        (x0, x1), (y0, y1) = cfg.target_x_range, cfg.target_y_range
-        targets[:, 0] = x0 + (o[:, col] + 1.0) * 0.5 * (x1 - x0)
-        targets[:, 1] = y0 + (o[:, col + 1] + 1.0) * 0.5 * (y1 - y0)
+        targets[:] = cfg.targets.decode(o[:, col : col + 2])
         col += 2
     if cfg.has_wind:
         winds[:] = o[:, col : col + 3] * cfg.wind_scale

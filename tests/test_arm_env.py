@@ -146,26 +146,28 @@ def test_release_alpha_range_guard():
 
 
 def test_start_state_is_the_reference_plus_numpys_uniform_draws():
-    """reset draws q then u as ``np_random.uniform(-noise, noise, 6)`` would, to the last bit (the draws are
-    one call for speed; the seeds must keep giving the episodes they gave)."""
+    """reset draws q then u as two ``np_random.uniform(-noise, noise, 6)`` calls would (it makes the 12
+    draws in one call, for speed), so a seed's start state is the documented one. The observed joint
+    angles and rates are those draws rounded to float32, the observation's precision, exactly."""
     env = ArmThrowEnv()
     ref = env.reference(env.t0)
     for seed in range(50):
-        env.reset(seed=seed)
+        obs, _ = env.reset(seed=seed)
         g = np.random.Generator(np.random.PCG64(seed))  # gymnasium.utils.seeding.np_random(seed)
         q = ref[:, 0] + g.uniform(-env.start_noise, env.start_noise, 6)
         u = ref[:, 1] + g.uniform(-env.start_rate_noise, env.start_rate_noise, 6)
-        assert np.array_equal(env._y, np.concatenate([q, u, [0.0]]))
+        assert np.array_equal(obs[:12], np.concatenate([q, u]).astype(np.float32))
 
 
 def test_release_observation_is_the_released_state():
-    """A release step returns the observation of the (unchanged) state it released from."""
+    """A release step leaves the arm as it was: it returns the observation of the state it released from
+    (the one the step before returned), with the potential entry 0 (Phi of the end of the episode)."""
     env = ArmThrowEnv(observe_potential=True)
     rng = np.random.default_rng(2)
     for n_control in (0, 1, 5):
-        env.reset(seed=n_control)
+        before, _ = env.reset(seed=n_control)
         for _ in range(n_control):
-            env.step(np.append(rng.uniform(-0.2, 0.2, 6), -1.0).astype(np.float32))
+            before = env.step(np.append(rng.uniform(-0.2, 0.2, 6), -1.0).astype(np.float32))[0]
         obs, _, term, _, info = env.step(np.array([0, 0, 0, 0, 0, 0, 1.0], np.float32))
         assert term and info["released"]
-        assert np.array_equal(obs, env._obs())  # recomputed from the state
+        assert np.array_equal(obs[:-1], before[:-1]) and obs[-1] == 0.0

@@ -12,6 +12,7 @@ import pytest
 from agents.arm import ArmHandcrafted
 from frisbee_gym.envs.arm_throw import ArmThrowEnv
 from frisbee_gym.envs.info_keys import DEPRECATED_INFO_KEYS
+from frisbee_gym.envs.targets import TargetSpec
 
 OPTIONS = [
     dict(reward="target", target_x_range=(5.0, 12.0), target_y_range=(-2.0, 3.0)),
@@ -61,9 +62,12 @@ def test_options_pass_both_checkers_and_repeat_with_the_seed(kw):
 
 def test_target_observation_follows_the_configured_ranges():
     env = ArmThrowEnv(reward="target", target_x_range=(50.0, 80.0), target_y_range=(10.0, 20.0))
+    spec = TargetSpec(x_range=(50.0, 80.0), y_range=(10.0, 20.0))
     for seed in range(20):
         obs, _ = env.reset(seed=seed)
-        tx, ty = env._target
+        g = np.random.Generator(np.random.PCG64(seed))  # the env's np_random: the start state's 12 draws,
+        g.random(12)  # then the target's two
+        tx, ty = spec.draw(g)
         assert obs[26] == pytest.approx(2 * (tx - 50.0) / 30.0 - 1, abs=1e-6)
         assert obs[27] == pytest.approx(2 * (ty - 10.0) / 10.0 - 1, abs=1e-6)
         assert -1 <= obs[26] <= 1 and -1 <= obs[27] <= 1

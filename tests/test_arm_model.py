@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 
-from frisbee_gym.arm import _generated_arm as gen
 from frisbee_gym.arm import model as m
 from frisbee_gym.arm import newton_euler as ne
 from frisbee_gym.arm import params as P
@@ -65,8 +64,7 @@ def test_shoulder_map_is_the_generated_partial_angular_velocity():
     rng = np.random.default_rng(4)
     for _ in range(5):
         q, u, tor, _ = _random_state(rng)
-        J = np.empty((3, 6))
-        gen.eval_energy(q, u, tor, m.DISC_PARAMS, np.empty(2), J)
+        J = m.joint_map(q, u, tor)
         B = np.empty((3, 3))
         m.shoulder_map(q, B)
         assert np.allclose(J[:, :3], B, atol=1e-14)
@@ -145,9 +143,10 @@ def test_torso_angular_velocity_from_euler_rates_matches_finite_differences():
 
     def R(t):
         a, b, c = m.torso_vector(t, prof)[0:3]
-        from frisbee_gym.arm.newton_euler import _EX, _EY, _EZ, _rot
+        from frisbee_gym.arm.newton_euler import rotation
 
-        return _rot(_EZ, a) @ _rot(_EY, b) @ _rot(_EX, c)
+        ex, ey, ez = np.eye(3)
+        return rotation(ez, a) @ rotation(ey, b) @ rotation(ex, c)
 
     for t in (-0.3, -0.1, -0.02):
         h = 1e-6

@@ -51,7 +51,8 @@ JOINTS = np.array([
 def test_coefficients_are_c1_at_every_joint(model, spin_parameter):
     """Value and slope from the left equal those from the right at every joint (to O(h) = 1e-5).
 
-    A kink (as the old hold at the table ends had) shows as a slope jump of order 0.1-10 per rad."""
+    A kink (a coefficient held constant past a table end, say) shows as a slope jump of order 0.1-10 per
+    rad, far above the O(h) difference of a smooth joint."""
     h = 1e-6
     for a in JOINTS:
         x = np.array([a - 2 * h, a - h, a, a + h, a + 2 * h])

@@ -182,8 +182,10 @@ def test_release_noise_is_gaussian_with_the_given_std_and_clipped():
     assert np.std(flown[:, 0]) == pytest.approx(1.0, rel=0.05)  # 4000 draws: sampling error ~1.1 %
     assert np.std(flown[:, 4]) == pytest.approx(2.0, rel=0.05)
     assert np.all(flown[:, 1:4] == rel[1:4])
-    edge = env.task.apply_noise(env.task.action_to_release(np.ones((1, 5))), np.full((1, 5), 3.0))
-    assert np.all(edge <= env.task._hi)
+    task = env.task
+    edge = task.apply_noise(task.action_to_release(np.ones((1, 5))), np.full((1, 5), 3.0))
+    top = [hi for _, hi in (task.speed_range, task.spin_range, task.pitch_range, task.roll_range, task.aoa_range)]
+    assert np.all(edge <= top)
 
 
 def test_targets_follow_the_documented_distribution():

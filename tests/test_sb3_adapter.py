@@ -21,7 +21,7 @@ def test_sb3_adapter_follows_the_vecenv_contract():
     assert np.array_equal(obs, ref_obs)
     a = np.full((4, 5), 0.3, np.float32)
     venv.step_async(a)
-    nxt, rewards, dones, infos = venv.step_wait()
+    _, rewards, dones, infos = venv.step_wait()
     _, ref_r, _, _, ref_info = ref.step(a)
     assert rewards.dtype == np.float32 and np.array_equal(rewards, ref_r.astype(np.float32))
     assert dones.all() and len(infos) == 4

@@ -26,11 +26,6 @@ from frisbee_gym.arm.params import disc_params
 DISC_PARAMS = np.array(disc_params())  # the default grip (params.GRIP_*); read-only
 DISC_PARAMS.setflags(write=False)
 
-N_Q = 6
-JOINT_NAMES = ("horizontal_adduction", "adduction", "external_rotation", "elbow_flexion", "pronation",
-               "wrist_flexion")
-
-
 @njit(cache=True, nogil=True)
 def _cholesky_solve(M, F, out):
     """Solve M out = F for a symmetric positive definite 6x6 M (in place on M)."""
@@ -240,6 +235,15 @@ def energy(q, u, tor, dp=None) -> tuple[float, float]:
     out = np.empty(2)
     gen.eval_energy(q, u, tor, dp, out, np.empty((3, 6)))
     return float(out[0]), float(out[1])
+
+
+def joint_map(q, u, tor, dp=None) -> np.ndarray:
+    """J (3, 6) of the Kane derivation (:mod:`.derive`): the humerus' angular velocity relative to the
+    thorax on (z_H, y_H, x_H) is ``J @ u`` (power = tau . J u). Its shoulder block is :func:`shoulder_map`."""
+    dp = DISC_PARAMS if dp is None else _check("dp", dp, (10,))
+    J = np.empty((3, 6))
+    gen.eval_energy(_check("q", q, (6,)), _check("u", u, (6,)), _check("tor", tor, (18,)), dp, np.empty(2), J)
+    return J
 
 
 def hand_state(q, u, tor, dp=None) -> HandState:

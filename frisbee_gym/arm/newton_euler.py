@@ -23,7 +23,7 @@ from frisbee_gym.arm import params as P
 _EX, _EY, _EZ = np.eye(3)
 
 
-def _rot(axis: np.ndarray, angle: float) -> np.ndarray:
+def rotation(axis: np.ndarray, angle: float) -> np.ndarray:
     """Rotation matrix (Rodrigues) of ``angle`` about the unit ``axis``: child axes in parent axes."""
     a = axis / np.linalg.norm(axis)
     k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
@@ -66,7 +66,7 @@ def _rotate(parent: _Frame, axes_local, angles, rate_rows, rate_const) -> _Frame
         ab = ab + c[1] * e + rate * np.cross(w, e)  # c[1]: a specified angular acceleration
         w = w + rate * e
         Jw = Jw + np.outer(e, g)
-        R = R @ _rot(ax, ang)
+        R = R @ rotation(ax, ang)
     return _Frame(R, w, Jw, ab)
 
 
@@ -96,7 +96,7 @@ def _bodies(q, u, tor, dp=None):
     z6 = np.zeros(6)
     Z = np.zeros((3, 6))
     # torso: 3-2-1 angles tor[0:3]; angular velocity and acceleration given on its own axes
-    R_t = _rot(_EZ, tor[0]) @ _rot(_EY, tor[1]) @ _rot(_EX, tor[2])
+    R_t = rotation(_EZ, tor[0]) @ rotation(_EY, tor[1]) @ rotation(_EX, tor[2])
     thor = _Frame(R_t, R_t @ tor[3:6], Z.copy(), R_t @ tor[6:9])
     # shoulder complex (App. C regressions; see params.shoulder_complex_angles)
     th = P.shoulder_complex_angles(q[0], q[1])
@@ -173,12 +173,6 @@ def mass_forcing(q, u, tor, tau, dp=None) -> tuple[np.ndarray, np.ndarray]:
     for child, parent, torque in pairs:
         F += child.Jw.T @ torque - parent.Jw.T @ torque
     return M, F
-
-
-def disc_kinematics(q, u, tor, dp=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(position, velocity, hand axes R, hand angular velocity) of the disc centre, world frame."""
-    _, fr = _bodies(q, u, tor, dp)
-    return fr["disc"].p, fr["disc"].v, fr["hand"].R, fr["hand"].w
 
 
 def energy(q, u, tor, dp=None) -> tuple[float, float]:

@@ -257,7 +257,7 @@ def release_states(speed, spin, pitch, roll, aoa, height=1.0, direction=0.0) -> 
     """Public initial states (N, 13) for arrays of release conditions (broadcast; angles in degrees)."""
     arrs = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, dtype=float))
                                  for a in (speed, spin, pitch, roll, aoa, height, direction)))
-    v, w, pit, rol, aoa_, h, dirn = arrs
+    v, h = arrs[0], arrs[5]
     names = ("speed", "spin", "pitch", "roll", "aoa", "height", "direction")
     for name, a in zip(names, arrs, strict=True):
         if not np.all(np.isfinite(a)):
