@@ -13,13 +13,13 @@ Examples::
     python train.py --env ArmThrow-v0 --algo handcrafted
     python train.py --env ArmThrow-v0 --algo ppo --seed 1   # the tuned default: residual action mode
     python train.py --env ArmThrow-v0 --algo ppo --plain-env  # the env's own plain setting
+    python train.py --algo ppo --save runs/ppo_distance.zip --tensorboard-log runs/tb
     python train.py --algo ppo --load runs/ppo_distance.zip   # evaluate a saved model, no training
 
 For ``ArmThrow-v0`` train.py trains and evaluates with the env keyword arguments of
 ``frisbee_gym.hyperparams.TRAIN_ENV_KWARGS`` (the residual action mode around the hand-crafted throw;
 docs/arm.md), then ``--reward``, then ``--env-kwargs`` on top; ``--plain-env`` drops them (the env's own
 defaults: sparse reward, raw torques).
-    python train.py --algo ppo --save runs/ppo_distance.zip --tensorboard-log runs/tb
 
 Only PPO and SAC need Stable-Baselines3 and torch (the ``rl`` extra), and train.py imports them only
 for those: ``--algo random``, ``handcrafted`` and ``oracle`` run in a plain install
