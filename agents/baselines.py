@@ -17,6 +17,8 @@ All three have Stable-Baselines3's ``predict(obs, state=None, episode_start=None
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -53,9 +55,7 @@ def decode_observation(cfg: ThrowTask, obs: Any) -> tuple[np.ndarray, np.ndarray
     winds = np.zeros((n, 3))
     col = 1
     if cfg.has_target:
-        (x0, x1), (y0, y1) = cfg.target_x_range, cfg.target_y_range
-        targets[:, 0] = x0 + (o[:, col] + 1.0) * 0.5 * (x1 - x0)
-        targets[:, 1] = y0 + (o[:, col + 1] + 1.0) * 0.5 * (y1 - y0)
+        targets[:] = cfg.targets.decode(o[:, col : col + 2])
         col += 2
     if cfg.has_wind:
         winds[:] = o[:, col : col + 3] * cfg.wind_scale
@@ -138,6 +138,12 @@ class OracleAgent:
         self.show_progress = show_progress
         self._cache: dict[bytes, tuple[np.ndarray, float]] = {}
         self.n_simulated = 0
+
+    @property
+    def searched(self) -> Mapping[bytes, tuple[np.ndarray, float]]:
+        """The observations searched so far (their float32 bytes) -> (best action (5,), its noise-free
+        reward), read-only."""
+        return MappingProxyType(self._cache)
 
     def _score(self, actions: np.ndarray, targets: np.ndarray, winds: np.ndarray) -> np.ndarray:
         """Noise-free rewards (n, p) of actions (n, p, 5) for n observations."""

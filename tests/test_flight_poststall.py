@@ -17,6 +17,7 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 from frisbee_gym.physics import (
+    FLIGHT_INTEGRATOR,
     MODEL_NAMES,
     Release,
     aero_coefficients,
@@ -50,7 +51,8 @@ JOINTS = np.array([
 def test_coefficients_are_c1_at_every_joint(model, spin_parameter):
     """Value and slope from the left equal those from the right at every joint (to O(h) = 1e-5).
 
-    A kink (as the old hold at the table ends had) shows as a slope jump of order 0.1-10 per rad."""
+    A kink (a coefficient held constant past a table end, say) shows as a slope jump of order 0.1-10 per
+    rad, far above the O(h) difference of a smooth joint."""
     h = 1e-6
     for a in JOINTS:
         x = np.array([a - 2 * h, a - h, a, a + h, a + 2 * h])
@@ -169,7 +171,7 @@ def test_fuzzed_releases_over_all_attitudes_stay_finite():
     rng = np.random.default_rng(7)
     y0 = _random_states(100_000, rng)
     for model in ("potts-crowther", "hummel-long"):
-        b = simulate_batch(y0, model=model, method="ark3", rtol=3e-3, atol=3e-4, t_end=20.0)
+        b = simulate_batch(y0, model=model, t_end=20.0, **FLIGHT_INTEGRATOR)  # the envs' setting
         assert np.all(np.isfinite(b.final_state)) and np.all(np.isfinite(b.range_m))
         assert np.all(b.landed)
 
