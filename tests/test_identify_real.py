@@ -6,9 +6,10 @@ No truth is known here. What is checked is what can be: the joint fit stays phys
 bounds, releases inside theirs) and reaches a stated multiple of the data's own noise; and a throw
 held out is fitted on its own first 1.5 s with the other throw's model held, at the noise, with a
 landing that the window determines. How far off that landing is, the data do not determine (one
-top-view drive does not fix the vertical motion), so it is reported, not bounded. The release priors are the authors' height (1.5 m, +-0.3 m) and a spin near theirs
-(130 +- 30 rad/s). Each fit here takes 1-3 minutes, so the held-out check runs one direction
-(throw1 predicted from throw6); docs/identify.md gives both.
+top-view drive does not fix the vertical motion), so it is reported, not bounded. The release
+priors are the authors' height (1.5 m, +-0.3 m) and a spin near theirs (130 +- 30 rad/s). Each fit
+here takes 1-3 minutes, so the held-out check runs one direction (throw1 predicted from throw6);
+docs/identify.md gives both.
 """
 
 from __future__ import annotations
