@@ -41,22 +41,15 @@ def test_control_set_adds_nothing():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(np.lib.NumpyVersion(np.__version__) >= "2.0.0", strict=False,
-                   reason="known failure on numpy 2.4.6 (CI's plain-install venv), passes on numpy 1.26: there the "
-                   "loop adds the generic residual first, not wind (2026-12-16, final code); the fit's path differs "
-                   "with round-off between the two, the choice between near-equal candidates is fragile")
 def test_wind_found_and_recovered():
     wind = (2.0, -1.5, 0.0)
     data, _ = _data(12, wind=wind)
     idn = identify(data, "hummel-long")
     assert idn.effects_added[0] == "wind"
-    # 10 free coefficients absorb only part of the wind. "before" is the best declared fit the loop
-    # finds: 6.12 mm here (1.77 x the noise; 6.9 mm before the physical bounds)
+    # 10 free coefficients absorb only part of the wind: the best declared fit stays well above the noise
     assert idn.before.rms_m > 1.3 * RMS_NOISE
     assert idn.after.rms_m < 1.15 * RMS_NOISE
-    # the final fit is a converged minimum, so its std is meaningful: within 3 std (+1 cm/s) per axis.
-    # Measured: (2.06 +- 0.08, -1.52 +- 0.04, -0.01 +- 0.09) m/s, CNr on its bound 0 (before
-    # the bounds: (2.06 +- 0.08, -1.53 +- 0.04, 0.04 +- 0.08))
+    # the final fit is a converged minimum, so its std is meaningful: within 3 std (+1 cm/s) per axis
     assert idn.after.success
     p, s = idn.after.effects["wind"].params, idn.after.effects["wind"].std
     for k, w in zip(("wx", "wy", "wz"), wind, strict=True):
@@ -70,7 +63,7 @@ def test_magnus_side_force_found_alone(seed):
     force proportional to AdvR = d spin / 2v and one proportional to (v_ref/v)^2 are nearly collinear, and
     which of them wins is decided by the noise (magnus in 1 of 5 seeds, measured); a third release at
     46.5 rad/s separates them (magnus in 5 of 5: seeds 13, 21-24). Seed 13 also needs the generic residual's
-    margin (select.GENERIC_MARGIN): its four free terms came within 2.8 EBIC of magnus and, without the
+    margin (select.TIE_MARGIN): its four free terms came within 2.8 EBIC of magnus and, without the
     margin, took its place (seen with a fresh install of the same pinned ranges). With seed 21 the forward
     rounds add the residual, spin_lift and magnus; the swap and the backward pass leave magnus alone.
     With seed 26 magnus's linearised score ranks it out of the round's refits; the swap puts it in the
@@ -213,25 +206,40 @@ def test_top_view_control_with_release_priors_adds_nothing():
 
 @pytest.mark.slow
 def test_top_view_wind_found():
-    """The top view of a wind set, with the stated release priors: the wind (not the log-law shear, not
-    a generic force) is found and its horizontal components recovered within 3 std + 5 cm/s.
+    """The top view of a wind set, with the stated release priors: a horizontal wind is found, and what a
+    2-s top view determines of it is checked.
+
+    * A moving air mass is determined: adding one lowers EBIC by far more than the margin, and the rms
+      returns to the horizontal noise.
+    * Its profile is not: a uniform wind and the surface layer's log profile (``shear``) fit within the
+      tie margin of each other at the flights' 1-2.5 m, so the simpler profile is chosen and the report
+      names the other as a tied rival; the test accepts either.
+    * Its size is poorly determined (std of the order of the wind itself): each horizontal component of
+      the wind at the flights' height is within 3 std + 5 cm/s of the truth.
 
     Without priors the declared model takes the wind into the vertical motion a top view does not see
     (releases at 5.4-5.8 m instead of 1 m) at 1.08 x the noise, and nothing is added: the data alone
-    cannot tell the wind from a higher release. With the priors (measured 2026-12-16): before 3.06 mm,
-    after 2.61 mm, wind (1.55 +- 1.35, -1.20 +- 1.25) m/s against (2.0, -1.5): found, and poorly
-    determined (the std), which is what a 2-s top view gives."""
+    cannot tell the wind from a higher release."""
+    from frisbee_gym.identify.effects import SHEAR_Z0, SHEAR_ZREF
     from frisbee_gym.identify.priors import parse_priors
+    from frisbee_gym.identify.report import not_determined
 
     wind = (2.0, -1.5, 0.0)
     data, _ = _top(12, wind=wind)
     idn = identify(data, "hummel-long", priors=parse_priors(None, TOP_PRIORS))
-    assert idn.effects_added == ["wind"]
+    assert len(idn.effects_added) == 1 and idn.effects_added[0] in ("wind", "shear"), idn.effects_added
+    name = idn.effects_added[0]
+    assert idn.rounds[0].margin > 20.0, idn.rounds[0].note
     assert idn.after.rms_m < 1.15 * math.sqrt(2) * NOISE
     assert idn.after.rms_m < 0.95 * idn.before.rms_m
-    p, s = idn.after.effects["wind"].params, idn.after.effects["wind"].std
+    if set(idn.rounds[0].rivals) & {"wind", "shear"}:
+        assert any(c["round"] == 1 for c in not_determined(idn)["close_decisions"])
+    # the profile's value at the fitted flights' mean height: ln(1 + z/z0) / ln(1 + zref/z0) for shear
+    z_mean = float(np.nanmean(np.concatenate([st[:, 2] for st in idn.after.states])))
+    scale = math.log1p(z_mean / SHEAR_Z0) / math.log1p(SHEAR_ZREF / SHEAR_Z0) if name == "shear" else 1.0
+    est = idn.after.effects[name]
     for k, w in zip(("wx", "wy"), wind[:2], strict=True):
-        assert abs(p[k] - w) < 3 * s[k] + 0.05, (k, p[k], s[k])
+        assert abs(scale * est.params[k] - w) < 3 * scale * est.std[k] + 0.05, (name, k, est.params[k], est.std[k])
 
 
 def test_cli_holdout_reports_each_held_flight(tmp_path):

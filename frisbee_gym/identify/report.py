@@ -80,9 +80,9 @@ def not_determined(idn: Identification) -> dict:
     """What the data leave open: ``parameters`` whose posterior std is more than :data:`PRIOR_DECIDES` of
     their prior's (the prior decides them), and ``close_decisions``, the selection rounds whose decision
     was made by less than :data:`.select.TIE_MARGIN` EBIC units (another noise draw could go the other
-    way)."""
-    close = [{"round": r.round, "chosen": r.chosen, "margin": r.margin, "note": r.note} for r in idn.rounds
-             if r.margin < TIE_MARGIN]
+    way) or whose chosen effect had tied rivals (the data do not tell them apart)."""
+    close = [{"round": r.round, "chosen": r.chosen, "rivals": list(r.rivals), "margin": r.margin, "note": r.note}
+             for r in idn.rounds if r.margin < TIE_MARGIN or r.rivals]
     loose = sorted(k for k, v in idn.after.prior_ratio.items() if v > PRIOR_DECIDES)
     return {"parameters": loose, "close_decisions": close}
 

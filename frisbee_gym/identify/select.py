@@ -16,10 +16,11 @@ hangs on the last bits of a sum is not a result):
   difference of 2-6 is "positive" evidence), and only if a refit *without* it, started from its
   solution, does not come within that margin (an improvement that only came from converging better
   elsewhere brings in nothing);
-* candidates whose EBIC lies within :data:`TIE_MARGIN` of the best are a tie, and a tie goes to the
-  simplest: a named effect before the generic residual, fewer parameters, then library order; the generic
-  residual (a catch-all of free terms) must beat the best named effect by :data:`GENERIC_MARGIN`
-  ("strong" evidence) to be chosen;
+* candidates whose EBIC lies within :data:`TIE_MARGIN` of the lowest are a tie, and a tie goes to the
+  simplest: a named effect before the generic residual (a catch-all of free terms), fewer parameters,
+  then library order. So a more complex candidate must beat a simpler one by "strong" evidence (a BIC
+  difference of 6-10) to be chosen; the tied rivals are reported, since the data do not tell them apart
+  (a 2-s top view: a uniform wind from the surface layer's log profile, 2.3 EBIC apart);
 * a candidate is refitted when its linearised chi^2 drop could pay its EBIC penalty and is at least
   :data:`REFIT_FRACTION` of the best candidate's, not by rank, so that two near-equal scores do not
   decide which one is tried;
@@ -52,19 +53,18 @@ from .priors import Priors
 from .problem import Problem
 from .result import FitResult
 
-#: EBIC units by which the generic residual must beat the best named effect to be chosen instead of it.
-GENERIC_MARGIN = 6.0
 #: EBIC units by which an added effect must lower the criterion (and beat the refit without it).
 ADD_MARGIN = 2.0
-#: Candidates within this many EBIC units of the best are tied; the simplest of them is chosen.
-TIE_MARGIN = 2.0
+#: Candidates within this many EBIC units of the lowest are tied and the simplest of them is chosen: a more
+#: complex one (the generic residual against any named effect) needs "strong" evidence to win.
+TIE_MARGIN = 6.0
 #: A named candidate is refitted when its linearised chi^2 drop is at least this fraction of the best one's.
 REFIT_FRACTION = 0.25
 #: A warm refit that reaches this fraction of the chi^2 drop its linearised score promised is taken to be in
 #: its basin: no fresh start, no start from the leader's solution.
 PROMISE_KEPT = 0.5
 #: Candidates within this many EBIC units of the round's leader are refitted from its solution as well.
-CROSS_MARGIN = 2 * GENERIC_MARGIN
+CROSS_MARGIN = 2 * TIE_MARGIN
 #: Evaluation cap when the final model's fit is continued because it ran out of evaluations.
 FINAL_MAX_NFEV = 300
 
@@ -180,6 +180,8 @@ class SelectionRound:
         trials: the candidates, refitted or not.
         signatures: the linearised scores of every candidate (:func:`.diagnose.signature_scores`).
         chosen: the effect added, or None.
+        rivals: the candidates tied with the best one (within :data:`TIE_MARGIN`): the data do not tell
+            them apart.
         margin: EBIC units by which the decision was made: for an addition, how far the chosen effect's
             EBIC lay below ``ebic_current - ADD_MARGIN`` (and below the null refit's); for a stop, how
             far the best candidate lay above it (inf when nothing was refitted).
@@ -193,12 +195,14 @@ class SelectionRound:
     chosen: str | None
     margin: float
     note: str
+    rivals: tuple[str, ...] = ()
 
     def record(self) -> dict:
         """The report's form (docs/identify.md, "Report")."""
         return {"round": self.round, "ebic_current": self.ebic_current,
                 "candidates": {t.effect: t.record() for t in self.trials}, "signatures": self.signatures,
-                "chosen": self.chosen, "decision_margin": self.margin, "note": self.note}
+                "chosen": self.chosen, "rivals": list(self.rivals), "decision_margin": self.margin,
+                "note": self.note}
 
 
 @dataclass
@@ -423,20 +427,15 @@ def _cross_start(ctx: SelectionContext, state: _State, fitted: list[Trial]) -> N
             t.ebic = ctx.ebic_of(again, t.n_models)
 
 
-def _pick(fitted: list[Trial]) -> Trial | None:
-    """The best refitted candidate: among those within :data:`TIE_MARGIN` of the lowest EBIC, the simplest;
-    the generic residual only if it beats the best named effect by :data:`GENERIC_MARGIN`."""
+def _pick(fitted: list[Trial]) -> tuple[Trial | None, tuple[str, ...]]:
+    """The best refitted candidate, the simplest of those within :data:`TIE_MARGIN` of the lowest EBIC,
+    and its tied rivals."""
     if not fitted:
-        return None
-    named = [t for t in fitted if t.effect != "residual"]
-    generic = [t for t in fitted if t.effect == "residual"]
-    best_named = None
-    if named:
-        low = min(t.ebic for t in named)
-        best_named = min((t for t in named if t.ebic <= low + TIE_MARGIN), key=Trial.simplicity)
-    if generic and (best_named is None or generic[0].ebic < best_named.ebic - GENERIC_MARGIN):
-        return generic[0]
-    return best_named
+        return None, ()
+    low = min(t.ebic for t in fitted)
+    tied = [t for t in fitted if t.ebic <= low + TIE_MARGIN]
+    best = min(tied, key=Trial.simplicity)
+    return best, tuple(t.effect for t in tied if t is not best)
 
 
 def selection_round(ctx: SelectionContext, state: _State, number: int) -> SelectionRound | None:
@@ -463,7 +462,7 @@ def selection_round(ctx: SelectionContext, state: _State, number: int) -> Select
     _cross_start(ctx, state, fitted)
     for t in fitted:  # Wald statistic of the effect's own parameters, for the report
         t.wald = t.res.effects[t.effect].wald if t.effect in t.res.effects else 0.0
-    best = _pick(fitted)
+    best, rivals = _pick(fitted)
     sig = dict(scores)
     if best is None:
         return SelectionRound(round=number, ebic_current=e0, trials=tuple(trials), signatures=sig, chosen=None,
@@ -488,9 +487,11 @@ def selection_round(ctx: SelectionContext, state: _State, number: int) -> Select
                               "without it; stop")
     state.chosen.append((best.effect, best.eff))
     state.current = best.res
+    tie = f"; tied with {', '.join(rivals)}, which the data do not tell apart" if rivals else ""
     return SelectionRound(round=number, ebic_current=e0, trials=tuple(trials), signatures=sig, chosen=best.effect,
-                          margin=min(gain, over_null), note=f"round {number}: added {best.effect} (EBIC {e0:.1f} "
-                          f"-> {best.ebic:.1f}, margin {min(gain, over_null):.1f}), rms {1e3 * best.res.rms_m:.2f} mm")
+                          margin=min(gain, over_null), rivals=rivals,
+                          note=f"round {number}: added {best.effect} (EBIC {e0:.1f} -> {best.ebic:.1f}, margin "
+                          f"{min(gain, over_null):.1f}){tie}, rms {1e3 * best.res.rms_m:.2f} mm")
 
 
 def _continue_final(ctx: SelectionContext, state: _State) -> None:
@@ -507,7 +508,7 @@ def _continue_final(ctx: SelectionContext, state: _State) -> None:
 def _swap_generic(ctx: SelectionContext, state: _State) -> dict | None:
     """If the generic residual was chosen, fit each unchosen named effect in its place (its linearised
     score may have ranked it out of a refit, or it lost by less than the margin); the best one replaces
-    it when its EBIC is within :data:`GENERIC_MARGIN` of the residual's."""
+    it when its EBIC is within :data:`TIE_MARGIN` of the residual's."""
     names = state.names
     if "residual" not in names:
         return None
@@ -520,7 +521,7 @@ def _swap_generic(ctx: SelectionContext, state: _State) -> dict | None:
             continue
         res = ctx.fit_from(state.current, (e for _, e in trial), state.start, f"residual -> {name}")
         e_s = ctx.ebic_of(res)
-        if e_s < e_cur + GENERIC_MARGIN and (swap is None or e_s < swap[0] - TIE_MARGIN):
+        if e_s < e_cur + TIE_MARGIN and (swap is None or e_s < swap[0]):
             swap = (e_s, name, trial, res)
     if swap is None:
         return None
