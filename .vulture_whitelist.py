@@ -39,8 +39,3 @@ local_ray  # a fixture (tests/test_integrations.py)
 # Pending the concurrent rewrites (ArmTask in frisbee_gym/envs/arm_throw.py, the identify split): listed for
 # the lead, to be removed with the dead code or made used there.
 OBS_NAMES  # frisbee_gym/envs/arm_throw.py: the observation layout, read by nothing
-signatures  # frisbee_gym/identify/diagnose.py: assigned, never read
-_.column_index  # frisbee_gym/identify/effects.py: a property nothing reads
-_.n_sims  # frisbee_gym/identify/fit.py: counters set, never read
-_.n_batches
-_effects_of  # frisbee_gym/identify/report.py: a function nothing calls

@@ -19,7 +19,7 @@ The selection of effects built on these is :mod:`.select`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import stats
@@ -92,7 +92,6 @@ class Diagnostics:
     white: bool
     min_p: float
     p_threshold: float
-    signatures: dict[str, dict[str, float]] = field(default_factory=dict)  # effect -> score, correlation
 
 
 def diagnose(res: FitResult, data: FlightSet, *, sigma: float, alpha: float = 0.01) -> Diagnostics:

@@ -98,10 +98,6 @@ class Effect:
     def k(self) -> int:
         return len(self.params)
 
-    @property
-    def column_index(self) -> tuple[int, ...]:
-        return tuple(PARAM_INDEX[c] for c in self.columns)
-
 
 WIND = Effect(
     name="wind",

@@ -106,8 +106,6 @@ class Problem:
         self._cache_pos: np.ndarray | None = None
         self._jac_key: tuple | None = None
         self._jac: np.ndarray | None = None
-        self.n_sims = 0
-        self.n_batches = 0
 
     # -- parameter vector <-> physical values
     def unpack(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -139,8 +137,6 @@ class Problem:
         res = simulate_batch(y0, model=self.model, params=params, t_eval=self.teval[rows], t_end=self.t_end,
                              ground=False,
                              rtol=self.rtol, atol=self.atol)
-        self.n_sims += len(rows)
-        self.n_batches += 1
         return res.states
 
     def positions(self, u: np.ndarray) -> np.ndarray:

@@ -19,13 +19,6 @@ from .result import FitResult
 from .select import TIE_MARGIN, Identification
 
 
-def _effects_of(res: FitResult) -> tuple:
-    out = []
-    for name, v in res.effects.items():
-        out.append(LIBRARY[name] if name in LIBRARY else residual_effect(tuple(v.params)))
-    return tuple(out)
-
-
 def predict_all(res: FitResult, data: FlightSet, model) -> list[np.ndarray]:
     """Model positions at every observed sample (outliers included), per flight (M_i, 3), NaN elsewhere."""
     clean = replace(data, outliers=())
