@@ -22,6 +22,7 @@ from frisbee_gym.physics import PARAM_INDEX, simulate_batch, thesis_to_public
 
 from .data import FlightSet, flag_outliers
 from .fit import fit_flights
+from .initial import VZ_STARTS, with_vertical_speed
 from .params import COEFFICIENT_NAMES
 from .priors import Priors
 from .problem import Problem
@@ -38,10 +39,6 @@ def held_values(res: FitResult) -> dict[str, float]:
     return {c: float(res.params[0, PARAM_INDEX[c]]) for c in HELD_COLUMNS}
 
 
-#: Changes (m/s, up > 0) of the vertical release speed from which each held-out window is fitted again: a
-#: short window of a top view does not see the vertical motion, and a fit from one start picks it by
-#: round-off (the real drives: 1.5 m climbing at 11.6 m/s or 2.4 m sinking at 2.9 m/s, 64.9 or 58.0 mm).
-VZ_STARTS = (0.0, -4.0, 4.0, 8.0)
 #: Window fits whose MAP chi^2 lies within this of the best one's fit the window equally well; the spread of
 #: their landings is what the window leaves undetermined.
 EQUIVALENT_CHI2 = 4.0
@@ -55,9 +52,7 @@ def _window_fits(one: FlightSet, model, vals: dict[str, float], *, window_s: flo
     first = fit_flights(one, model, spin_guess=spin_guess, **kw)
     fits = [first]
     for dvz in VZ_STARTS[1:]:
-        s = first.initial_thesis.copy()
-        s[:, 5] -= dvz  # thesis vz is down
-        fits.append(fit_flights(one, model, initial_thesis=s, **kw))
+        fits.append(fit_flights(one, model, initial_thesis=with_vertical_speed(first.initial_thesis, dvz), **kw))
     return fits
 
 

@@ -11,6 +11,19 @@ from frisbee_gym.physics import Air, Disc, public_to_thesis
 from .data import FlightSet
 from .problem import linear_model
 
+#: Changes (m/s, up > 0) of every flight's vertical release speed from which a fit starts again: a top
+#: view does not see the vertical motion, and a fit from one start picks it by round-off (the real drives:
+#: 1.5 m climbing at 11.6 m/s or 2.4 m sinking at 2.9 m/s, 64.9 or 58.0 mm). The first is the start itself.
+VZ_STARTS = (0.0, -4.0, 4.0, 8.0)
+
+
+def with_vertical_speed(initial_thesis: np.ndarray, dvz: float) -> np.ndarray:
+    """A copy of (N, 12) thesis-state initial conditions with each flight's vertical speed raised by ``dvz``
+    (m/s, up > 0; the thesis's z points down)."""
+    s = np.array(initial_thesis, dtype=float, copy=True)
+    s[:, 5] -= dvz
+    return s
+
 
 def guess_initial(data: FlightSet, model="hummel-long", *, disc: Disc | None = None, air: Air | None = None,
                   spin: float = 50.0, window_s: float = 0.25, height: float = 1.0) -> np.ndarray:

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -48,6 +48,7 @@ from .data import FlightSet, flag_outliers, noise_sigma
 from .diagnose import Diagnostics, diagnose, forward_select, signature_scores
 from .effects import LIBRARY, Effect, residual_effect, residual_library
 from .fit import fit_flights
+from .initial import VZ_STARTS, with_vertical_speed
 from .params import parse_fit
 from .priors import Priors
 from .problem import Problem
@@ -318,10 +319,20 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
 
 
 def declared_fit(ctx: SelectionContext) -> FitResult:
-    """The declared model's first fit (:func:`.fit.fit_flights`' staged start, or its continuation over
-    the time horizon for long flights)."""
-    res = ctx.fit_fresh((), {}, "declared model")
-    ctx.say(f"declared model: rms {1e3 * res.rms_m:.2f} mm ({res.nfev} evaluations, {res.wall_s:.1f} s)")
+    """The declared model's first fit: :func:`.fit.fit_flights`' staged start (or its continuation over
+    the time horizon for long flights), then the same fit from that solution with every flight's vertical
+    speed changed by each of :data:`.initial.VZ_STARTS`; the lowest cost is kept, a tie (within 1e-9)
+    going to the earlier start. Where the data see the vertical motion the starts meet again; where they
+    do not (a top view), one start alone would pick the basin by round-off."""
+    first = ctx.fit_fresh((), {}, "declared model")
+    fits = [first]
+    for dvz in VZ_STARTS[1:]:
+        again = replace(first, initial_thesis=with_vertical_speed(first.initial_thesis, dvz))
+        fits.append(ctx.fit_from(again, (), {}, f"declared model, vz {dvz:+g} m/s"))
+    low = min(r.cost for r in fits)
+    res = next(r for r in fits if r.cost <= low * (1 + 1e-9))
+    ctx.say(f"declared model: rms {1e3 * res.rms_m:.2f} mm from {len(fits)} starts (the staged one: "
+            f"{1e3 * first.rms_m:.2f} mm)")
     return res
 
 
