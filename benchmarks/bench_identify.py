@@ -13,6 +13,10 @@ Usage: ``python benchmarks/bench_identify.py [--repeat 3] [--flights 3] [--rate 
 6 s) from the data alone (continuation over the time horizon) with the declared model, then
 with the ``shear`` effect from that solution, against an anchor of one batched simulation of the two throws;
 target <= 5 minutes each.
+
+``--seeds 12,31,32,33,34``: instead, the whole loop (:func:`frisbee_gym.identify.select.identify`) on the
+test suite's wind and control sets (tests/test_identify_robust.py) for each noise seed, and how often each
+effect is chosen, with the wall time of each run.
 """
 
 from __future__ import annotations
@@ -73,13 +77,41 @@ def real() -> None:
               f"{'met' if wall <= 300 else 'NOT met'}")
 
 
+def seeds(seed_list: list[int]) -> None:
+    """How often the loop chooses each effect over noise draws (see the module docstring)."""
+    from collections import Counter
+
+    from frisbee_gym.identify.select import identify
+
+    print(f"cpu count {os.cpu_count()}, load average {os.getloadavg()[0]:.1f}")
+    for name, wind in (("wind (2, -1.5, 0) m/s", (2.0, -1.5, 0.0)), ("control", (0.0, 0.0, 0.0))):
+        counts: Counter = Counter()
+        for seed in seed_list:
+            data, _ = make_flights(THESIS_LIKE[:2], noise_m=0.002, seed=seed, n_outliers=3, rate_hz=100, t_max=2.0,
+                                   gap_fraction=0.2, wind=wind)
+            t0 = time.perf_counter()
+            idn = identify(data, "hummel-long")
+            counts.update(idn.effects_added or ["(nothing)"])
+            est = idn.after.effects.get("wind")
+            w = "" if est is None else "  wind " + ", ".join(f"{est.params[k]:+.2f} +- {est.std[k]:.2f}"
+                                                            for k in ("wx", "wy", "wz"))
+            print(f"{name:>22}  seed {seed:3d}: {', '.join(idn.effects_added) or 'nothing':<20} "
+                  f"rms {1e3 * idn.before.rms_m:5.2f} -> {1e3 * idn.after.rms_m:5.2f} mm  "
+                  f"{time.perf_counter() - t0:6.1f} s{w}")
+        print(f"{name:>22}: chosen over {len(seed_list)} seeds: {dict(counts)}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--flights", type=int, default=3)
     ap.add_argument("--rate", type=float, default=200.0)
     ap.add_argument("--real", action="store_true", help="the two measured shotshaper drives instead")
+    ap.add_argument("--seeds", help="comma list of noise seeds: the loop's choices on the wind and control sets")
     args = ap.parse_args()
+    if args.seeds:
+        seeds([int(x) for x in args.seeds.split(",")])
+        return
     if args.real:
         real()
         return
