@@ -205,41 +205,35 @@ def test_top_view_control_with_release_priors_adds_nothing():
 
 
 @pytest.mark.slow
-def test_top_view_wind_found():
-    """The top view of a wind set, with the stated release priors: a horizontal wind is found, and what a
-    2-s top view determines of it is checked.
+def test_top_view_wind_is_not_told_from_the_release():
+    """The top view of a wind set, with the stated release priors: what a 2-s top view determines.
 
-    * A moving air mass is determined: adding one lowers EBIC by far more than the margin, and the rms
-      returns to the horizontal noise.
-    * Its profile is not: a uniform wind and the surface layer's log profile (``shear``) fit within the
-      tie margin of each other at the flights' 1-2.5 m, so the simpler profile is chosen and the report
-      names the other as a tied rival; the test accepts either.
-    * Its size is poorly determined (std of the order of the wind itself): each horizontal component of
-      the wind at the flights' height is within 3 std + 5 cm/s of the truth.
-
-    Without priors the declared model takes the wind into the vertical motion a top view does not see
-    (releases at 5.4-5.8 m instead of 1 m) at 1.08 x the noise, and nothing is added: the data alone
-    cannot tell the wind from a higher release."""
+    * The declared model, its vertical release free (the declared fit starts from four vertical speeds),
+      follows the wind set to the horizontal noise: a top view cannot tell a (2, -1.5) m/s wind from a
+      different vertical release, even with the thrower's priors. (From one start the fit stopped at
+      3.40 mm or, the data perturbed by 1e-9, 3.63 mm, and the old loop added wind or spin_lift by
+      round-off; from four starts it reaches 2.85 and 2.67 mm.)
+    * So the loop may add a wind or nothing; it adds nothing else, and the final fit is at the noise.
+    * If it adds a wind (uniform or the log profile), the horizontal wind at the flights' mean height is
+      within 3 std + 5 cm/s of the truth.
+    """
     from frisbee_gym.identify.effects import SHEAR_Z0, SHEAR_ZREF
     from frisbee_gym.identify.priors import parse_priors
-    from frisbee_gym.identify.report import not_determined
 
     wind = (2.0, -1.5, 0.0)
     data, _ = _top(12, wind=wind)
     idn = identify(data, "hummel-long", priors=parse_priors(None, TOP_PRIORS))
-    assert len(idn.effects_added) == 1 and idn.effects_added[0] in ("wind", "shear"), idn.effects_added
-    name = idn.effects_added[0]
-    assert idn.rounds[0].margin > 20.0, idn.rounds[0].note
+    assert idn.before.rms_m < 1.15 * math.sqrt(2) * NOISE
     assert idn.after.rms_m < 1.15 * math.sqrt(2) * NOISE
-    assert idn.after.rms_m < 0.95 * idn.before.rms_m
-    if set(idn.rounds[0].rivals) & {"wind", "shear"}:
-        assert any(c["round"] == 1 for c in not_determined(idn)["close_decisions"])
-    # the profile's value at the fitted flights' mean height: ln(1 + z/z0) / ln(1 + zref/z0) for shear
-    z_mean = float(np.nanmean(np.concatenate([st[:, 2] for st in idn.after.states])))
-    scale = math.log1p(z_mean / SHEAR_Z0) / math.log1p(SHEAR_ZREF / SHEAR_Z0) if name == "shear" else 1.0
-    est = idn.after.effects[name]
-    for k, w in zip(("wx", "wy"), wind[:2], strict=True):
-        assert abs(scale * est.params[k] - w) < 3 * scale * est.std[k] + 0.05, (name, k, est.params[k], est.std[k])
+    assert len(idn.effects_added) <= 1 and set(idn.effects_added) <= {"wind", "shear"}, idn.effects_added
+    if idn.effects_added:
+        name = idn.effects_added[0]
+        # the profile's value at the fitted flights' mean height: ln(1 + z/z0) / ln(1 + zref/z0) for shear
+        z_mean = float(np.nanmean(np.concatenate([st[:, 2] for st in idn.after.states])))
+        scale = math.log1p(z_mean / SHEAR_Z0) / math.log1p(SHEAR_ZREF / SHEAR_Z0) if name == "shear" else 1.0
+        est = idn.after.effects[name]
+        for k, w in zip(("wx", "wy"), wind[:2], strict=True):
+            assert abs(scale * est.params[k] - w) < 3 * scale * est.std[k] + 0.05, (name, k, est.params[k])
 
 
 def test_cli_holdout_reports_each_held_flight(tmp_path):
