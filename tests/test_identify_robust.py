@@ -59,11 +59,15 @@ def _synthetic(seed: int, wind=(0.0, 0.0, 0.0)) -> FlightSet:
     return data
 
 
+#: The sets, and the loop's settings on each. On the two real top-view drives the loop's declared stage
+#: runs (its four-start fit, ``effects=()``): the whole selection there is 20-30 minutes a run on 2 cores,
+#: four of them more than CI has; the declared fit is where round-off picked the basin.
 SETS = {
     "wind": dict(data=lambda: _synthetic(12, WIND), kw={}),
     "control": dict(data=lambda: _synthetic(11), kw={}),
     "drives": dict(data=lambda: read_flights(REAL),
-                   kw=dict(disc=parse_disc(REAL_DISC), priors=parse_priors(None, REAL_PRIORS), spin_guess=130.0)),
+                   kw=dict(disc=parse_disc(REAL_DISC), priors=parse_priors(None, REAL_PRIORS), spin_guess=130.0,
+                           effects=())),
 }
 
 
@@ -89,7 +93,8 @@ from frisbee_gym.identify.select import identify
 args = json.loads(sys.argv[1])
 kw = {}
 if args["disc"]:
-    kw = dict(disc=parse_disc(args["disc"]), priors=parse_priors(None, args["priors"]), spin_guess=130.0)
+    kw = dict(disc=parse_disc(args["disc"]), priors=parse_priors(None, args["priors"]), spin_guess=130.0,
+              effects=())
 with open(args["data"], "rb") as fh:
     data = pickle.load(fh)
 idn = identify(data, "hummel-long", **kw)
