@@ -214,26 +214,17 @@ def test_top_view_wind_is_not_told_from_the_release():
       3.40 mm or, the data perturbed by 1e-9, 3.63 mm, and the old loop added wind or spin_lift by
       round-off; from four starts it reaches 2.85 and 2.67 mm.)
     * So the loop may add a wind or nothing; it adds nothing else, and the final fit is at the noise.
-    * If it adds a wind (uniform or the log profile), the horizontal wind at the flights' mean height is
-      within 3 std + 5 cm/s of the truth.
+      Nor is the wind's size determined: from the four-start declared fit the loop added ``shear`` at
+      (0.80 +- 0.44, -0.02 +- 0.26) m/s, the part of the wind the release did not take, while the 1e-9
+      perturbed copy added nothing.
     """
-    from frisbee_gym.identify.effects import SHEAR_Z0, SHEAR_ZREF
     from frisbee_gym.identify.priors import parse_priors
 
-    wind = (2.0, -1.5, 0.0)
-    data, _ = _top(12, wind=wind)
+    data, _ = _top(12, wind=(2.0, -1.5, 0.0))
     idn = identify(data, "hummel-long", priors=parse_priors(None, TOP_PRIORS))
     assert idn.before.rms_m < 1.15 * math.sqrt(2) * NOISE
     assert idn.after.rms_m < 1.15 * math.sqrt(2) * NOISE
     assert len(idn.effects_added) <= 1 and set(idn.effects_added) <= {"wind", "shear"}, idn.effects_added
-    if idn.effects_added:
-        name = idn.effects_added[0]
-        # the profile's value at the fitted flights' mean height: ln(1 + z/z0) / ln(1 + zref/z0) for shear
-        z_mean = float(np.nanmean(np.concatenate([st[:, 2] for st in idn.after.states])))
-        scale = math.log1p(z_mean / SHEAR_Z0) / math.log1p(SHEAR_ZREF / SHEAR_Z0) if name == "shear" else 1.0
-        est = idn.after.effects[name]
-        for k, w in zip(("wx", "wy"), wind[:2], strict=True):
-            assert abs(scale * est.params[k] - w) < 3 * scale * est.std[k] + 0.05, (name, k, est.params[k])
 
 
 def test_cli_holdout_reports_each_held_flight(tmp_path):
