@@ -1,4 +1,5 @@
-"""The ``frisbee-gym`` command line: ``simulate`` (the flight core) and ``identify`` (fit measured flights).
+"""The ``frisbee-gym`` command line: ``simulate`` (the flight core), ``identify`` (fit measured flights) and
+``import-log`` (raw onboard logs to a sensor log).
 
 Errors in the input (NaN, out-of-range values, malformed CSV rows) exit with status 2 and one line that
 names the bad value or row; there is never a traceback for bad input.
@@ -211,10 +212,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         from .identify.cli import main as identify_main
 
         return identify_main(argv[1:])
+    if argv and argv[0] == "import-log":
+        from .identify.sensorlog import import_log_main
+
+        return import_log_main(argv[1:])
     parser = _Parser(prog="frisbee-gym", description="frisbee-gym: verified flying-disc physics for RL")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     _simulate_parser(sub)
     sub.add_parser("identify", help="fit the model to measured flights (frisbee-gym identify --help)",
+                   add_help=False)
+    sub.add_parser("import-log", help="convert raw onboard logs to a sensor log (frisbee-gym import-log --help)",
                    add_help=False)
     a = parser.parse_args(argv)
     try:
