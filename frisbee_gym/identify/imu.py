@@ -26,11 +26,12 @@ Which filters matter (the flatball-ins logger, :data:`~frisbee_gym.identify.sens
 
 * The accelerometer's LPF2 at ODR/100 = 1.04 Hz (time constant 0.15 s, about 12 rows) matters everywhere:
   the in-plane components that turn with the spin (drag and lift's in-plane part, the wobble's terms) are at
-  the spin frequency, about 9-10 Hz, and pass at ``|H| = 0.11`` and 84 deg of lag; the centripetal term and
+  the spin frequency, about 9-10 Hz, and pass at ``|H| = 0.11`` and 68 deg of lag (the one-pole recursion's
+  figures; ST does not publish the filter's structure); the centripetal term and
   the normal force are slow and pass with 0.15 s of lag; the hand's acceleration before the release lingers
   for 0.5 s (the forehand's in-plane reading swings from +8 g to -8 g after the release).
 * The gyroscope's 33 Hz chain passes the spin (slow) unchanged and the wobble seen from the board (about the
-  spin frequency) at ``|H| = 0.96``, 17 deg of lag.
+  spin frequency) at ``|H| = 0.97``, 5 deg of lag.
 * Sampling: at ~12.5 ms a row and ~9.3 rev/s the spin turns about 42 deg a row, 8-9 rows a turn: what turns
   with the spin is sampled below its Nyquist rate in the world frame but is slow in the sensor frame, where
   it is modelled; the spin angle is the state's, and a throw's phase at release is a parameter
