@@ -20,12 +20,13 @@ from frisbee_gym.identify.imu import (
     barometer,
     lowpass,
     lowpass_gain,
+    noise_correlation,
     predict_rows,
-    raw_noise,
     rest_noise,
     specific_force,
     synthetic_sensor_log,
 )
+from frisbee_gym.identify.imufit import fit_sensor_flight
 from frisbee_gym.identify.sensorlog import FLATBALL_INS, convert_flatball_ins
 from frisbee_gym.physics import PARAM_INDEX, Air, Disc, aero_loads, param_matrix, release_states, simulate_batch
 from frisbee_gym.physics.frames import pose_to_state, rot_x, rot_y
@@ -181,7 +182,11 @@ def test_synthetic_noise_is_the_real_logs_at_rest(planted):
     std = rest_noise(long.flights[0]).std
     np.testing.assert_allclose(std[:6], NOISE[:6], rtol=0.25)
     assert std[6] == pytest.approx(NOISE[6], rel=0.3)
-    assert np.all(raw_noise(NOISE, FLATBALL_INS) > NOISE)  # the noise before the filters is larger
+    # and its row-to-row correlation is the accelerometer filter's decay per row, exp(-2 pi 1.04 Hz dt)
+    rest = long.flights[0].data[long.flights[0].rest_mask, 0]
+    lag1 = np.corrcoef(rest[1:], rest[:-1])[0, 1]
+    assert lag1 == pytest.approx(noise_correlation(FLATBALL_INS, 0.0125)[0], abs=0.03)
+    assert lag1 == pytest.approx(math.exp(-2 * math.pi * 1.04 * 0.0125), abs=0.03)
 
 
 def test_the_spin_phase_turns_offset_and_axes_together():
@@ -192,3 +197,22 @@ def test_the_spin_phase_turns_offset_and_axes_together():
     np.testing.assert_allclose(np.array(turned.offset) @ turned.rotation, r @ MOUNT.rotation, atol=1e-15)
     with pytest.raises(ValueError, match="outside a disc"):
         ImuMount(offset=(0.5, 0.0, 0.0))
+
+
+def test_the_fit_recovers_a_planted_board_and_period_within_3_std():
+    # a log made with the fit's own row timing (the IMU read half a sample late, smooth in the period);
+    # noise like the real logs' rest; the start 2-10 % off in the release and the period, the phase 0.15 rad
+    mount = ImuMount(offset=(0.0195, 0.0068, 0.0), azimuth=0.3)
+    rel = (10.0, -58.0, 8.0, 5.0, 3.0, 1.2)
+    log = synthetic_sensor_log([rel], mount=mount, spec=FLATBALL_INS, sample_period=0.0131, noise=NOISE,
+                               imu_delay=0.5 / FLATBALL_INS.imu_rate_hz, seed=3)
+    guess = dict(speed=10.4, pitch=7.2, roll=3.5, aoa=3.4, height=1.1, r=0.0200, direction=0.05, period=0.0128,
+                 phase=0.45)
+    fit = fit_sensor_flight(log.flights[0], spec=FLATBALL_INS, guess=guess, n_phases=1, n_periods=1)
+    truth = dict(zip(("speed", "spin", "pitch", "roll", "aoa", "height"), rel, strict=True))
+    truth.update(wobble_x=0.0, wobble_y=0.0, r=math.hypot(0.0195, 0.0068), phase=0.3, p0=94940.0, period=0.0131,
+                 direction=math.atan2(0.0068, 0.0195) - 0.3)  # the fit's board: offset direction in its axes
+    assert fit.chi2 / fit.dof == pytest.approx(1.0, abs=0.3)  # the whitened residual is the noise
+    for name in fit.names:
+        assert abs(fit.value(name) - truth[name]) < 3 * fit.sigma(name), name
+    assert fit.sigma("r") < 1e-6 and fit.sigma("period") < 1e-6  # 20.65 mm and 13.1 ms to a micro-unit

@@ -168,13 +168,17 @@ def hold(t_samples: np.ndarray, values: np.ndarray, t_rows: np.ndarray, before: 
 
 
 def barometer(t_rows: np.ndarray, z: np.ndarray, *, period: float, p0: float, density: float, gravity: float,
-              iir: int, first: float = 0.0, start: float | None = None) -> np.ndarray:
+              iir: int, first: float = 0.0, start: float | None = None, t_read: np.ndarray | None = None) -> np.ndarray:
     """(M,) the logged pressure at ``t_rows``: readings of ``p0 - density gravity z`` (``z`` at the rows, linearly
     interpolated to the readings) at ``first, first + period, ...``, each moving the IIR output
     ``1 / (iir + 1)`` of the way, held until the next; rows before the first reading hold ``start`` (default
-    the first reading's raw value)."""
+    the first reading's raw value). ``t_read`` (s) gives the reading times instead of ``first`` and ``period``."""
     t_rows = np.asarray(t_rows, dtype=float)
-    t_read = np.arange(first, t_rows[-1] + 1e-12, period)
+    if t_read is None:
+        t_read = np.arange(first, t_rows[-1] + 1e-12, period)
+    t_read = np.asarray(t_read, dtype=float)
+    if t_read.size == 0:
+        return np.full(t_rows.shape, p0 - density * gravity * z[0] if start is None else float(start))
     raw = p0 - density * gravity * np.interp(t_read, t_rows, z)
     alpha = 1.0 / (iir + 1)
     y = np.empty_like(raw)
@@ -193,15 +197,22 @@ class LogTiming:
         sample_period: s per row.
         release_row: the row at the release (t = 0 of the simulated flight).
         imu_phase: the first IMU sample after the release, in IMU sample periods, in [0, 1).
+        imu_delay: None: each row holds the newest IMU sample (the firmware). A number (s): each row reads the
+            IMU's output interpolated at the row's time less this delay: a stand-in for the hold that is
+            smooth in the sample period, for fitting (the hold's mean delay is half an IMU period).
         baro_first: the first barometer reading after the release, s.
         baro_period: s between barometer readings (default ``spec.baro_every x sample_period``).
+        baro_rows: the rows at which readings appear (a log's own: where its pressure changes); overrides
+            ``baro_first`` and ``baro_period``, and is smooth in the sample period.
     """
 
     sample_period: float
     release_row: int = 0
     imu_phase: float = 0.0
+    imu_delay: float | None = None
     baro_first: float = 0.0
     baro_period: float | None = None
+    baro_rows: tuple[int, ...] | None = None
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.sample_period) and self.sample_period > 0):
@@ -224,7 +235,7 @@ class FlightStart:
 def predict_rows(initial: np.ndarray, n_rows: int, *, timing: LogTiming, mount: ImuMount, spec: SensorSpec,
                  model="hummel-long", params: np.ndarray | None = None, disc: Disc | None = None,
                  air: Air | None = None, p0: float = 101325.0, start: FlightStart = FlightStart(),
-                 rtol: float = 1e-9) -> np.ndarray:
+                 rtol: float = 1e-9, with_height: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """The log the sensors would write for one flight: (n_rows, 7) ``ax..p`` in the sensor frame, SI.
 
     The flight is flown from ``initial`` (a public 13-state, at ``timing.release_row``) with the flight core;
@@ -237,6 +248,8 @@ def predict_rows(initial: np.ndarray, n_rows: int, *, timing: LogTiming, mount: 
         model, params, disc, air: as :func:`~frisbee_gym.physics.simulate_batch` (``params`` a full row).
         p0: the ambient pressure at z = 0, Pa.
         start: the filters' state at the release.
+        with_height: also return the centre of mass's height at each row, (n_rows,) m (NaN before the
+            release), as ``(rows, heights)``.
     """
     disc = disc or Disc()
     air = air or Air()
@@ -264,11 +277,27 @@ def predict_rows(initial: np.ndarray, n_rows: int, *, timing: LogTiming, mount: 
     w = lowpass(w, cutoff_hz=spec.gyro_lowpass_hz, rate_hz=spec.imu_rate_hz)
     out = np.full((n_rows, len(CHANNELS)), np.nan)
     tr = t_rows[after]
-    out[after, 0:3] = hold(t_imu, f, tr, f[0] if f0 is None else f0)
-    out[after, 3:6] = hold(t_imu, w, tr, w[0])
+    if timing.imu_delay is None:
+        out[after, 0:3] = hold(t_imu, f, tr, f[0] if f0 is None else f0)
+        out[after, 3:6] = hold(t_imu, w, tr, w[0])
+    else:
+        ti = np.concatenate([[-1.0], t_imu])  # before the first sample: the filters' start
+        fi = np.vstack([f[0] if f0 is None else f0, f])
+        wi = np.vstack([w[0], w])
+        for c in range(3):
+            out[after, c] = np.interp(tr - timing.imu_delay, ti, fi[:, c])
+            out[after, 3 + c] = np.interp(tr - timing.imu_delay, ti, wi[:, c])
     period = timing.baro_period or spec.baro_every * dt
+    t_read = None
+    if timing.baro_rows is not None:
+        t_read = (np.asarray(timing.baro_rows, dtype=float) - timing.release_row) * dt
+        t_read = t_read[(t_read >= 0) & (t_read <= tr[-1])]
     out[after, 6] = barometer(tr, s_rows[:, 2], period=period, p0=p0, density=air.density, gravity=air.gravity,
-                              iir=spec.baro_iir, first=timing.baro_first, start=start.pressure)
+                              iir=spec.baro_iir, first=timing.baro_first, start=start.pressure, t_read=t_read)
+    if with_height:
+        z = np.full(n_rows, np.nan)
+        z[after] = s_rows[:, 2]
+        return out, z
     return out
 
 
@@ -280,18 +309,16 @@ def at_rest(mount: ImuMount, *, gravity: float, upside_down: bool = False) -> np
     return np.concatenate([f_body @ mount.rotation, np.zeros(3)])
 
 
-def raw_noise(sigma_rows: np.ndarray, spec: SensorSpec) -> np.ndarray:
-    """(7,) the white noise before the sensors' filters that leaves ``sigma_rows`` (7,) per row after them:
-    a first-order IIR of gain ``a`` passes ``a / (2 - a)`` of a white noise's variance."""
-    s = np.asarray(sigma_rows, dtype=float).copy()
+def noise_correlation(spec: SensorSpec, sample_period: float) -> np.ndarray:
+    """(7,) the row-to-row correlation of each channel's noise after the sensors' filters: a first-order
+    low-pass at ``f_c`` leaves ``rho = exp(-2 pi f_c dt)`` between rows ``dt`` apart (0: white); for ``p`` the
+    correlation from one barometer reading to the next, ``c / (c + 1)`` (the IIR's)."""
+    rho = np.zeros(7)
     for sl, fc in ((slice(0, 3), spec.accel_lowpass_hz), (slice(3, 6), spec.gyro_lowpass_hz)):
         if fc is not None:
-            a = 1.0 - math.exp(-2.0 * math.pi * fc / spec.imu_rate_hz)
-            s[sl] *= math.sqrt((2.0 - a) / a)
-    if spec.baro_iir:
-        alpha = 1.0 / (spec.baro_iir + 1)
-        s[6] *= math.sqrt((2.0 - alpha) / alpha)
-    return s
+            rho[sl] = math.exp(-2.0 * math.pi * fc * sample_period)
+    rho[6] = spec.baro_iir / (spec.baro_iir + 1)
+    return rho
 
 
 @dataclass(frozen=True)
@@ -331,18 +358,19 @@ def synthetic_sensor_log(releases, *, mount: ImuMount, spec: SensorSpec, sample_
                          noise: np.ndarray, bias: np.ndarray | None = None, model="hummel-long",
                          disc: Disc | None = None, air: Air | None = None, p0: float = 94940.0,
                          pre_rows: int = 5, rest_rows: int = 200, settle_rows: int = 60,
-                         seed: int | np.random.Generator = 0) -> SensorLog:
+                         imu_delay: float | None = None, seed: int | np.random.Generator = 0) -> SensorLog:
     """Sensor logs made by the simulator: each release flown, measured by :func:`predict_rows`, with noise
     like the real logs' at rest, and a rest stretch after the landing (the disc lying level, right side up).
 
     Args:
         releases: rows ``(speed, spin, pitch, roll, aoa, height)`` (see :data:`.synth.THESIS_LIKE`).
         mount, spec, sample_period: the planted board, the sensor's facts, and the planted row period, s.
-        noise: (7,) per-row noise std after the sensors' filters (:func:`rest_noise`'s ``std``); drawn white
-            before the filters (:func:`raw_noise`), so it is correlated from row to row as the real one is.
+        noise: (7,) per-row noise std after the sensors' filters (:func:`rest_noise`'s ``std``), correlated
+            from row to row as white noise through the filters leaves it (:func:`noise_correlation`).
         bias: (7,) added to every row (default none).
         pre_rows: empty rows before the release (the hand, not modelled).
         rest_rows, settle_rows: rows at rest after the landing, after ``settle_rows`` empty rows.
+        imu_delay: as :class:`LogTiming` (None: each row holds the newest IMU sample, as the firmware).
         seed: random seed or generator.
 
     Returns:
@@ -357,17 +385,18 @@ def synthetic_sensor_log(releases, *, mount: ImuMount, spec: SensorSpec, sample_
     m = get_model(model) if isinstance(model, str) else model
     P = param_matrix(m, disc, air)
     land = simulate_batch(y0, model=m, params=P, t_end=30.0, ground=True, rtol=1e-9, atol=1e-9).flight_time_s
-    sig_raw = raw_noise(np.asarray(noise, dtype=float), spec)
+    sigma = np.asarray(noise, dtype=float)
+    rho = noise_correlation(spec, sample_period)
     flights = []
     for i in range(len(rel)):
         impact = pre_rows + int(land[i] / sample_period)
         n_fly = impact + 1
-        timing = LogTiming(sample_period=sample_period, release_row=pre_rows)
+        timing = LogTiming(sample_period=sample_period, release_row=pre_rows, imu_delay=imu_delay)
         clean = predict_rows(y0[i], n_fly, timing=timing, mount=mount, spec=spec, model=m, params=P, disc=disc,
                              air=air, p0=p0)
         rest = np.tile(np.concatenate([at_rest(mount, gravity=air.gravity), [p0]]), (rest_rows, 1))
         data = np.vstack([clean, np.full((settle_rows, 7), np.nan), rest])
-        data = data + _noise(data.shape[0], sig_raw, spec, rng, pre_rows)
+        data = data + _noise(data.shape[0], sigma, rho, spec.baro_every, rng, pre_rows)
         if bias is not None:
             data = data + np.asarray(bias, dtype=float)
         a = n_fly + settle_rows
@@ -376,21 +405,23 @@ def synthetic_sensor_log(releases, *, mount: ImuMount, spec: SensorSpec, sample_
     return SensorLog(flights=tuple(flights), sensor=spec, source="synthetic")
 
 
-def _noise(n: int, sig_raw: np.ndarray, spec: SensorSpec, rng: np.random.Generator, first_read: int) -> np.ndarray:
-    """(n, 7) filtered noise per row: white, through the sensors' filters at one filter step per row (the
-    real filters step at 104 Hz, a little faster: the correlation time in rows is 1.2-1.5 x shorter here)
-    and for the barometer one step per reading (rows ``first_read + k baro_every``), held."""
+def _noise(n: int, sigma: np.ndarray, rho: np.ndarray, every: int, rng: np.random.Generator,
+           first_read: int) -> np.ndarray:
+    """(n, 7) noise per row: stationary first-order autoregressive, std ``sigma`` (7,) and row-to-row
+    correlation ``rho`` (7,) (:func:`noise_correlation`), as white noise through the sensors' filters leaves
+    it; the barometer's per reading (rows ``first_read + k every``), held."""
     out = np.empty((n, 7))
-    z = rng.normal(size=(n, 7)) * sig_raw
-    for sl, fc in ((slice(0, 3), spec.accel_lowpass_hz), (slice(3, 6), spec.gyro_lowpass_hz)):
-        a = 1.0 if fc is None else 1.0 - math.exp(-2.0 * math.pi * fc / spec.imu_rate_hz)
-        stationary = rng.normal(size=3) * sig_raw[sl] * math.sqrt(a / (2.0 - a))
-        out[:, sl] = lowpass(z[:, sl], cutoff_hz=fc, rate_hz=spec.imu_rate_hz, start=stationary)
-    reads = np.arange(first_read % spec.baro_every, n, spec.baro_every)
-    alpha = 1.0 / (spec.baro_iir + 1)
-    y, prev = np.empty(len(reads)), rng.normal() * sig_raw[6] * math.sqrt(alpha / (2.0 - alpha))
-    for k, r in enumerate(reads):
-        prev = prev + alpha * (z[r, 6] - prev)
-        y[k] = prev
-    out[:, 6] = hold(reads.astype(float), y, np.arange(n, dtype=float), y[0])
+    e = rng.normal(size=(n, 7))
+    prev = e[0] * sigma
+    out[0] = prev
+    for k in range(1, n):
+        prev = rho * prev + np.sqrt(1.0 - rho ** 2) * sigma * e[k]
+        out[k] = prev
+    reads = np.arange(first_read % every, n, every)
+    baro = np.empty(len(reads))
+    prev6 = e[0, 6] * sigma[6]
+    for j in range(len(reads)):
+        prev6 = rho[6] * prev6 + math.sqrt(1.0 - rho[6] ** 2) * sigma[6] * rng.normal()
+        baro[j] = prev6
+    out[:, 6] = hold(reads.astype(float), baro, np.arange(n, dtype=float), baro[0])
     return out

@@ -1,0 +1,269 @@
+"""A first fit of one sensor log (:mod:`.sensorlog`) through the IMU and barometer model (:mod:`.imu`): the
+declared aerodynamic model held, a throw's release, the board's place and the row period fitted. It is a
+small, separate residual function, not yet part of the selection loop (:mod:`.select`).
+
+Parameters (in this order; ``FIT_NAMES``):
+
+* the release: ``speed`` (m/s), ``spin`` (rad/s, > 0 clockwise from above), ``pitch``, ``roll``, ``aoa`` (deg),
+  ``height`` (m), and the wobble at release ``wobble_x``, ``wobble_y`` (rad/s, body axes: the thesis's
+  release has none, a hand's has);
+* the board: ``r`` (m off the axis) and ``direction`` (rad, of the offset in the board's axes), shared by a
+  board's throws; ``phase`` (rad), the throw's spin angle at release;
+* ``p0`` (Pa at z = 0), and ``period`` (s per row, within the sensor's declared bounds) unless given;
+* any aerodynamic coefficients named in ``coefficients`` (e.g. ``CNr``).
+
+The residual of each channel is divided by ``scale`` (default: the flight's rest noise, :func:`.imu.rest_noise`,
+floored at :data:`NOISE_FLOOR`, the quantization's LSB / sqrt 12) and whitened (the filters correlate the
+noise from row to row, :func:`.imu.noise_correlation`; the barometer counts once per reading), so its sum
+of squares is a chi^2 when the model is right, and ``std`` is the Gauss-Newton estimate
+``sqrt(diag((J^T J)^-1) chi^2 / dof)``. One more term ties the flight to the log's landing: the centre of mass
+reaches the ground half a row after ``impact_row``, within :data:`LANDING_M`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from frisbee_gym.physics import PARAM_INDEX, Air, Disc, get_model, param_matrix, release_states
+from frisbee_gym.physics.frames import quat_to_matrix
+
+from .imu import FlightStart, ImuMount, LogTiming, noise_correlation, predict_rows, rest_noise
+from .sensorlog import SensorFlight, SensorSpec
+
+LANDING_M = 0.05  # m: the height at the impact is known to half a row of descent (3 m/s x 6 ms) and a disc's radius
+RELEASE_NAMES = ("speed", "spin", "pitch", "roll", "aoa", "height", "wobble_x", "wobble_y")
+FIT_NAMES = RELEASE_NAMES + ("r", "direction", "phase", "p0", "period")
+#: the smallest per-row scale of a channel: quantization (0.488 mg, 0.14 deg/s over sqrt 12) and 0.1 Pa
+NOISE_FLOOR = np.array([0.488e-3 * 9.80665 / math.sqrt(12)] * 3 + [math.radians(0.14) / math.sqrt(12)] * 3 + [0.1])
+_LO = {"speed": 2.0, "pitch": -60.0, "roll": -180.0, "aoa": -40.0, "height": 0.1, "wobble_x": -20.0,
+       "wobble_y": -20.0, "r": 0.0, "direction": -4 * math.pi, "phase": -4 * math.pi}
+_HI = {"speed": 35.0, "pitch": 60.0, "roll": 180.0, "aoa": 40.0, "height": 4.0, "wobble_x": 20.0,
+       "wobble_y": 20.0, "r": 0.1, "direction": 4 * math.pi, "phase": 4 * math.pi}
+_XSCALE = {"speed": 1.0, "spin": 1.0, "pitch": 2.0, "roll": 2.0, "aoa": 2.0, "height": 0.2, "wobble_x": 0.5,
+           "wobble_y": 0.5, "r": 1e-3, "direction": 0.1, "phase": 0.1, "p0": 5.0, "period": 1e-4}
+
+
+@dataclass(frozen=True)
+class SensorFit:
+    """One flight's fit. ``values``/``std`` follow ``names``; ``rms`` (7,) is each channel's rms misfit over
+    the flight rows, SI; ``predicted`` (M, 7) the model's log; ``chi2`` the scaled sum of squares."""
+
+    names: tuple[str, ...]
+    values: np.ndarray
+    std: np.ndarray
+    rms: np.ndarray
+    predicted: np.ndarray
+    chi2: float
+    dof: int
+    nfev: int
+    success: bool
+
+    def value(self, name: str) -> float:
+        return float(self.values[self.names.index(name)])
+
+    def sigma(self, name: str) -> float:
+        return float(self.std[self.names.index(name)])
+
+
+def release_state(speed, spin, pitch, roll, aoa, height, wobble_x=0.0, wobble_y=0.0) -> np.ndarray:
+    """(13,) a public release state with a wobble: ``(wobble_x, wobble_y, 0)`` body-axis angular velocity added
+    to :func:`~frisbee_gym.physics.release_states`' spin."""
+    y = release_states(speed, spin, pitch, roll, aoa, height)[0]
+    y[10:13] += quat_to_matrix(y[6:10]) @ np.array([wobble_x, wobble_y, 0.0])
+    return y
+
+
+def _whitened(r: np.ndarray, rho: np.ndarray, reads: np.ndarray) -> np.ndarray:
+    """The scaled residual rows ``r`` (H, 7) made white: each IMU channel's first-order autoregressive noise
+    (row-to-row correlation ``rho``) undone, ``(r[n] - rho r[n-1]) / sqrt(1 - rho^2)``; the barometer taken
+    at its reading rows ``reads`` only (held rows repeat a reading's noise) and undone across readings.
+    Missing values give zeros."""
+    w = r[:, :6].copy()
+    w[1:] = (r[1:, :6] - rho[:6] * r[:-1, :6]) / np.sqrt(1.0 - rho[:6] ** 2)
+    b = r[reads, 6].copy()
+    b[1:] = (b[1:] - rho[6] * b[:-1]) / math.sqrt(1.0 - rho[6] ** 2)
+    return np.nan_to_num(np.concatenate([w.ravel(), b]), nan=0.0)
+
+
+def _invariants(rows: np.ndarray) -> np.ndarray:
+    """(M, 5) per row: |a_xy|, az, |g_xy|, gz, p."""
+    return np.column_stack([np.hypot(rows[:, 0], rows[:, 1]), rows[:, 2], np.hypot(rows[:, 3], rows[:, 4]),
+                            rows[:, 5], rows[:, 6]])
+
+
+def _timing(flight: SensorFlight, spec: SensorSpec, period: float) -> LogTiming:
+    """The flight's rows in time for fitting: the IMU interpolated at half an IMU period's delay, the
+    barometer read at the rows where the log's pressure changes (both smooth in the period)."""
+    p = flight.data[:, 6]
+    ok = np.isfinite(p)
+    rows = np.nonzero(ok)[0]
+    change = rows[1:][np.diff(p[ok]) != 0]
+    return LogTiming(sample_period=period, release_row=flight.release_row, imu_delay=0.5 / spec.imu_rate_hz,
+                     baro_rows=tuple(int(k) for k in change))
+
+
+def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str, float],
+                      model="hummel-long", disc: Disc | None = None, air: Air | None = None,
+                      period: float | None = None, coefficients: tuple[str, ...] = (),
+                      scale: np.ndarray | None = None, rtol: float = 1e-8, max_nfev: int = 200,
+                      n_phases: int = 4, n_periods: int = 4, horizon_rows: tuple[int, ...] = (40, 80, 160),
+                      log=None) -> SensorFit:
+    """Fit one flight's rows from its release to its impact (:data:`FIT_NAMES`, module docstring).
+
+    Args:
+        flight: with ``release_row`` and ``impact_row`` set (and ``rest`` for the default scale).
+        spec: the sensor's declared facts (ranges, filters, barometer, period bounds).
+        guess: starting values by name; the release's, ``r`` and ``direction`` are needed; ``spin`` defaults
+            to the gyro's at release, ``p0`` to the barometer's plus ``rho g height``, ``period`` to the bounds'
+            middle, the wobble and ``phase`` to 0, a coefficient to the model's.
+        model, disc, air: the declared model (held but for ``coefficients``), the disc, the air.
+        period: the row period, s, if known (a clock); None: fitted within ``spec.sample_period``.
+        coefficients: aerodynamic coefficients to fit beside (e.g. ``("CNr",)``).
+        scale: (7,) per-channel residual scale; default the flight's rest noise.
+        n_phases: spin phases tried in the second stage.
+        n_periods: row periods, spread over the declared bounds, the first stage starts from (period free).
+        horizon_rows: each stage fits the first this many rows after the release, then more, then all.
+        log: a callable taking a line of progress, or None.
+
+    The fit runs in two stages: first on what neither the spin angle nor the board's direction changes
+    (|a_xy|, az, |g_xy|, gz, p) from ``n_periods`` row periods, then from the best of those on every
+    channel from ``n_phases`` spin phases; the best is kept.
+
+    Raises:
+        ValueError: a flight without release or impact rows, or a guess that lacks a needed value.
+    """
+    if flight.release_row is None or flight.impact_row is None:
+        raise ValueError(f"flight {flight.name!r} has no release_row or impact_row to fit between")
+    disc = disc or Disc()
+    air = air or Air()
+    m = get_model(model) if isinstance(model, str) else model
+    r0, r1 = flight.release_row, flight.impact_row
+    data = flight.data[: r1 + 1]
+    sig = np.maximum(rest_noise(flight).std, NOISE_FLOOR) if scale is None else np.asarray(scale, dtype=float)
+    names = FIT_NAMES[:-1] + (("period",) if period is None else ()) + tuple(coefficients)
+    kper = names.index("period") if period is None else -1
+    P_base = param_matrix(m, disc, air)
+    start = FlightStart(accel=tuple(data[r0, :3]), pressure=float(data[r0, 6]))
+    g = dict(guess)
+    g.setdefault("spin", float(data[r0 + 1, 5]) if np.isfinite(data[r0 + 1, 5]) else 50.0)
+    g.setdefault("p0", float(data[r0, 6]) + air.density * air.gravity * g.get("height", 1.0))
+    g.setdefault("period", float(np.mean(spec.sample_period)))
+    for k in ("wobble_x", "wobble_y", "phase"):
+        g.setdefault(k, 0.0)
+    for c in coefficients:
+        g.setdefault(c, float(P_base[0, PARAM_INDEX[c]]))
+    missing = [n for n in names if n not in g]
+    if missing:
+        raise ValueError(f"guess lacks {', '.join(missing)}")
+    u0 = np.array([g[n] for n in names], dtype=float)
+    lo = np.array([_LO.get(n, -np.inf) for n in names])
+    hi = np.array([_HI.get(n, np.inf) for n in names])
+    if period is None:
+        k = names.index("period")
+        lo[k], hi[k] = spec.sample_period
+    k = names.index("spin")
+    lo[k], hi[k] = u0[k] - 15.0, u0[k] + 15.0
+    with np.errstate(invalid="ignore"):
+        margin = np.where(np.isfinite(hi - lo), 1e-9 * (hi - lo), 0.0)
+    u0 = np.clip(u0, lo + margin, hi - margin)
+    xs = np.array([_XSCALE.get(n, max(abs(g[n]), 1e-4)) for n in names])
+
+    def predict(u):
+        v = dict(zip(names, u, strict=True))
+        P = P_base.copy()
+        for c in coefficients:
+            P[:, PARAM_INDEX[c]] = v[c]
+        y0 = release_state(*(v[n] for n in RELEASE_NAMES))
+        mount = ImuMount(offset=(v["r"] * math.cos(v["direction"]), v["r"] * math.sin(v["direction"]), 0.0),
+                         z_up=spec.sensor_z_up).turned(v["phase"])
+        tim = _timing(flight, spec, v.get("period", period))
+        rows, z = predict_rows(y0, r1 + 2, timing=tim, mount=mount, spec=spec, model=m, params=P, disc=disc,
+                               air=air, p0=v["p0"], start=start, rtol=rtol, with_height=True)
+        return rows[: r1 + 1], 0.5 * (z[r1] + z[r1 + 1])
+
+    # the solver works in z = (u - u0) / xs: dimensionless, so that its step tolerance means the same for
+    # every parameter (in u, p0's 1e5 Pa would make any period step look converged)
+    reads = np.concatenate([[r0], [k for k in _timing(flight, spec, 1.0).baro_rows if r0 < k <= r1]])
+
+    def residual(z, h):
+        u = u0 + xs * z
+        rho = noise_correlation(spec, u[kper] if period is None else period)
+        rows, z_land = predict(u)
+        land = [z_land / LANDING_M] if h > r1 else []
+        return np.concatenate([_whitened((rows[r0:h] - data[r0:h]) / sig, rho, reads[reads < h] - r0), land])
+
+    inv_data = _invariants(data[r0:])
+    inv_sig = np.array([sig[0], sig[2], sig[3], sig[5], sig[6]])
+    fixed = [names.index(n) for n in ("direction", "phase")]
+    free = np.array([i for i in range(len(names)) if i not in fixed])
+    zlo, zhi = (lo - u0) / xs, (hi - u0) / xs
+
+    def residual_invariant(zf, h):
+        z = np.zeros(len(names))
+        z[free] = zf
+        rows, z_land = predict(u0 + xs * z)
+        land = [z_land / LANDING_M] if h > r1 else []
+        return np.concatenate([np.nan_to_num((_invariants(rows[r0:h]) - inv_data[:h - r0]) / inv_sig,
+                                             nan=0.0).ravel(), land])
+
+    # each stage grows the rows it fits (a continuation): the minimum is narrow (a 0.1 % error of the
+    # period turns the wobble seen by the gyro by 0.1 rad at the end), its basin wide only early on
+    horizons = [r0 + h for h in horizon_rows if r0 + h < r1 + 1] + [r1 + 1]
+
+    def solve(fun, z, zl, zh):
+        for h in horizons:
+            res = least_squares(fun, z, bounds=(zl, zh), max_nfev=max_nfev, args=(h,))
+            z = res.x
+        return res
+
+    # stage 1: what the spin angle and the board's direction leave alone (|a_xy|, az, |g_xy|, gz, p)
+    # from several row periods across the declared bounds (the period trades against the release speed)
+    s1 = None
+    starts = [np.zeros(len(free))]
+    if period is None:
+        kf = list(free).index(names.index("period"))
+        starts = []
+        for per in np.linspace(*spec.sample_period, n_periods + 2)[1:-1]:
+            z = np.zeros(len(free))
+            z[kf] = (per - u0[names.index("period")]) / xs[names.index("period")]
+            starts.append(z)
+    for z in starts:
+        trial = solve(residual_invariant, z, zlo[free], zhi[free])
+        if log:
+            u = u0.copy()
+            u[free] += xs[free] * trial.x
+            log(f"stage 1: chi2 {2 * trial.cost:.4g}, {trial.nfev} evaluations, {trial.message}; "
+                + ", ".join(f"{n} {v:.5g}" for n, v in zip(names, u, strict=True)))
+        if s1 is None or trial.cost < s1.cost:
+            s1 = trial
+    z1 = np.zeros(len(names))
+    z1[free] = s1.x
+    # stage 2: every channel, from several spin phases (the in-plane terms turn with it)
+    sol = None
+    kp = names.index("phase")
+    for ph in np.arange(n_phases) * 2 * math.pi / n_phases:
+        z1[kp] = ph / xs[kp]
+        trial = solve(residual, z1.copy(), zlo, zhi)
+        if log:
+            log(f"stage 2 from phase {u0[kp] + ph:.2f}: chi2 {2 * trial.cost:.4g}, {trial.nfev} evaluations, "
+                f"{trial.message}")
+        if sol is None or trial.cost < sol.cost:
+            sol = trial
+    x_best = u0 + xs * sol.x
+    n_res = int(np.count_nonzero(sol.fun))
+    dof = max(n_res - len(names), 1)
+    chi2 = float(2 * sol.cost)
+    J = sol.jac / xs  # d residual / d u
+    try:
+        cov = np.linalg.inv(J.T @ J) * chi2 / dof
+        std = np.sqrt(np.clip(np.diag(cov), 0, None))
+    except np.linalg.LinAlgError:
+        std = np.full(len(names), np.nan)
+    pred = predict(x_best)[0]
+    rms = np.sqrt(np.nanmean((pred[r0:] - data[r0:]) ** 2, axis=0))
+    return SensorFit(names=names, values=x_best, std=std, rms=rms, predicted=pred, chi2=chi2, dof=dof,
+                     nfev=int(sol.nfev), success=bool(sol.success))
