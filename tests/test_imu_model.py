@@ -211,8 +211,21 @@ def test_the_fit_recovers_a_planted_board_and_period_within_3_std():
     fit = fit_sensor_flight(log.flights[0], spec=FLATBALL_INS, guess=guess, n_phases=1, n_periods=1)
     truth = dict(zip(("speed", "spin", "pitch", "roll", "aoa", "height"), rel, strict=True))
     truth.update(wobble_x=0.0, wobble_y=0.0, r=math.hypot(0.0195, 0.0068), phase=0.3, p0=94940.0, period=0.0131,
+                 tilt_x=0.0, tilt_y=0.0,
                  direction=math.atan2(0.0068, 0.0195) - 0.3)  # the fit's board: offset direction in its axes
     assert fit.chi2 / fit.dof == pytest.approx(1.0, abs=0.3)  # the whitened residual is the noise
     for name in fit.names:
         assert abs(fit.value(name) - truth[name]) < 3 * fit.sigma(name), name
     assert fit.sigma("r") < 1e-6 and fit.sigma("period") < 1e-6  # 20.65 mm and 13.1 ms to a micro-unit
+
+
+def test_a_tilted_board_sees_the_spin_in_plane():
+    # a sensor turned by (tx, ty) about its own x then y sees a pure spin w along the disc axis as
+    # w (Ry(ty)^T Rx(tx)^T e_z) on its axes: in-plane w (-sin ty cos tx, sin tx) for small angles
+    t = np.linspace(0.0, 0.3, 7)
+    states, _ = _fly((12.0, 55.0, 10.0, 20.0, 4.0, 30.0), t, air=Air(density=0.0))
+    tx, ty = 0.004, -0.006
+    w = angular_rate(states, ImuMount(z_up=1, tilt=(tx, ty)))
+    expected = -55.0 * (rot_y(ty).T @ rot_x(tx).T @ np.array([0.0, 0.0, 1.0]))  # spin > 0: w along -n_up
+    np.testing.assert_allclose(w, np.tile(expected, (len(t), 1)), atol=1e-8)
+    assert math.hypot(*expected[:2]) == pytest.approx(55.0 * math.hypot(tx, ty), rel=1e-4)

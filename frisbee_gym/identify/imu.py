@@ -48,7 +48,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from frisbee_gym.physics import Air, Disc, aero_loads, get_model, param_matrix, release_states, simulate_batch
-from frisbee_gym.physics.frames import quat_to_matrix, rot_z
+from frisbee_gym.physics.frames import quat_to_matrix, rot_x, rot_y, rot_z
 
 from .sensorlog import CHANNELS, SensorFlight, SensorLog, SensorSpec
 
@@ -62,11 +62,14 @@ class ImuMount:
         azimuth: the sensor's x axis is the body x axis turned by this about the body z axis, rad.
         z_up: +1: the sensor's z axis along the top normal; -1: mounted upside down (turned 180 deg about
             its x axis, so that a disc at rest right side up reads -1 g on z).
+        tilt: (about the sensor's x, about its y), rad: a small misalignment of the sensor's axes with the
+            disc's (the flatball-ins logs show 0.3-0.4 deg: their gyro reads 13-22 deg/s of the spin in-plane).
     """
 
     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
     azimuth: float = 0.0
     z_up: int = -1
+    tilt: tuple[float, float] = (0.0, 0.0)
 
     def __post_init__(self) -> None:
         r = np.asarray(self.offset, dtype=float)
@@ -79,11 +82,16 @@ class ImuMount:
             raise ValueError(f"mount azimuth must be finite, got {self.azimuth!r}")
         if self.z_up not in (1, -1):
             raise ValueError(f"mount z_up must be +1 or -1, got {self.z_up!r}")
+        t = np.asarray(self.tilt, dtype=float)
+        if t.shape != (2,) or not np.all(np.abs(t) < 0.5):
+            raise ValueError(f"mount tilt must be 2 angles below 0.5 rad, got {self.tilt!r}")
+        object.__setattr__(self, "tilt", tuple(float(v) for v in t))
 
     @property
     def rotation(self) -> np.ndarray:
         """(3, 3) ``R_bs``: the sensor's axes (columns) in body coordinates; ``v_sensor = R_bs.T v_body``."""
-        return rot_z(self.azimuth) @ np.diag([1.0, float(self.z_up), float(self.z_up)])
+        flip = np.diag([1.0, float(self.z_up), float(self.z_up)])
+        return rot_z(self.azimuth) @ flip @ rot_x(self.tilt[0]) @ rot_y(self.tilt[1])
 
     def turned(self, phase: float) -> ImuMount:
         """The same board with the disc's body frame turned by ``phase`` about its axis: offset and axes turn

@@ -7,8 +7,9 @@ Parameters (in this order; ``FIT_NAMES``):
 * the release: ``speed`` (m/s), ``spin`` (rad/s, > 0 clockwise from above), ``pitch``, ``roll``, ``aoa`` (deg),
   ``height`` (m), and the wobble at release ``wobble_x``, ``wobble_y`` (rad/s, body axes: the thesis's
   release has none, a hand's has);
-* the board: ``r`` (m off the axis) and ``direction`` (rad, of the offset in the board's axes), shared by a
-  board's throws; ``phase`` (rad), the throw's spin angle at release;
+* the board: ``r`` (m off the axis), ``direction`` (rad, of the offset in the board's axes) and ``tilt_x``,
+  ``tilt_y`` (rad, :class:`.imu.ImuMount`), shared by a board's throws; ``phase`` (rad), the throw's spin
+  angle at release;
 * ``p0`` (Pa at z = 0), and ``period`` (s per row, within the sensor's declared bounds) unless given;
 * any aerodynamic coefficients named in ``coefficients`` (e.g. ``CNr``).
 
@@ -36,15 +37,17 @@ from .sensorlog import SensorFlight, SensorSpec
 
 LANDING_M = 0.05  # m: the height at the impact is known to half a row of descent (3 m/s x 6 ms) and a disc's radius
 RELEASE_NAMES = ("speed", "spin", "pitch", "roll", "aoa", "height", "wobble_x", "wobble_y")
-FIT_NAMES = RELEASE_NAMES + ("r", "direction", "phase", "p0", "period")
+FIT_NAMES = RELEASE_NAMES + ("r", "direction", "tilt_x", "tilt_y", "phase", "p0", "period")
 #: the smallest per-row scale of a channel: quantization (0.488 mg, 0.14 deg/s over sqrt 12) and 0.1 Pa
 NOISE_FLOOR = np.array([0.488e-3 * 9.80665 / math.sqrt(12)] * 3 + [math.radians(0.14) / math.sqrt(12)] * 3 + [0.1])
 _LO = {"speed": 2.0, "pitch": -60.0, "roll": -180.0, "aoa": -40.0, "height": 0.1, "wobble_x": -20.0,
-       "wobble_y": -20.0, "r": 0.0, "direction": -4 * math.pi, "phase": -4 * math.pi}
+       "wobble_y": -20.0, "r": 0.0, "direction": -4 * math.pi, "phase": -4 * math.pi, "tilt_x": -0.2,
+       "tilt_y": -0.2}
 _HI = {"speed": 35.0, "pitch": 60.0, "roll": 180.0, "aoa": 40.0, "height": 4.0, "wobble_x": 20.0,
-       "wobble_y": 20.0, "r": 0.1, "direction": 4 * math.pi, "phase": 4 * math.pi}
+       "wobble_y": 20.0, "r": 0.1, "direction": 4 * math.pi, "phase": 4 * math.pi, "tilt_x": 0.2, "tilt_y": 0.2}
 _XSCALE = {"speed": 1.0, "spin": 1.0, "pitch": 2.0, "roll": 2.0, "aoa": 2.0, "height": 0.2, "wobble_x": 0.5,
-           "wobble_y": 0.5, "r": 1e-3, "direction": 0.1, "phase": 0.1, "p0": 5.0, "period": 1e-4}
+           "wobble_y": 0.5, "r": 1e-3, "direction": 0.1, "phase": 0.1, "p0": 5.0, "period": 1e-4, "tilt_x": 0.002,
+           "tilt_y": 0.002}
 
 
 @dataclass(frozen=True)
@@ -152,7 +155,7 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
     g.setdefault("spin", float(data[r0 + 1, 5]) if np.isfinite(data[r0 + 1, 5]) else 50.0)
     g.setdefault("p0", float(data[r0, 6]) + air.density * air.gravity * g.get("height", 1.0))
     g.setdefault("period", float(np.mean(spec.sample_period)))
-    for k in ("wobble_x", "wobble_y", "phase"):
+    for k in ("wobble_x", "wobble_y", "tilt_x", "tilt_y", "phase"):
         g.setdefault(k, 0.0)
     for c in coefficients:
         g.setdefault(c, float(P_base[0, PARAM_INDEX[c]]))
@@ -179,7 +182,7 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
             P[:, PARAM_INDEX[c]] = v[c]
         y0 = release_state(*(v[n] for n in RELEASE_NAMES))
         mount = ImuMount(offset=(v["r"] * math.cos(v["direction"]), v["r"] * math.sin(v["direction"]), 0.0),
-                         z_up=spec.sensor_z_up).turned(v["phase"])
+                         z_up=spec.sensor_z_up, tilt=(v["tilt_x"], v["tilt_y"])).turned(v["phase"])
         tim = _timing(flight, spec, v.get("period", period))
         rows, z = predict_rows(y0, r1 + 2, timing=tim, mount=mount, spec=spec, model=m, params=P, disc=disc,
                                air=air, p0=v["p0"], start=start, rtol=rtol, with_height=True)
