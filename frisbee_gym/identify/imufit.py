@@ -113,7 +113,7 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
                       model="hummel-long", disc: Disc | None = None, air: Air | None = None,
                       period: float | None = None, coefficients: tuple[str, ...] = (),
                       scale: np.ndarray | None = None, rtol: float = 1e-8, max_nfev: int = 200,
-                      n_phases: int = 4, n_periods: int = 4, horizon_rows: tuple[int, ...] = (40, 80, 160),
+                      n_phases: int = 12, n_periods: int = 4, horizon_rows: tuple[int, ...] = (40, 80, 160),
                       log=None) -> SensorFit:
     """Fit one flight's rows from its release to its impact (:data:`FIT_NAMES`, module docstring).
 
@@ -127,7 +127,8 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
         period: the row period, s, if known (a clock); None: fitted within ``spec.sample_period``.
         coefficients: aerodynamic coefficients to fit beside (e.g. ``("CNr",)``).
         scale: (7,) per-channel residual scale; default the flight's rest noise.
-        n_phases: spin phases tried in the second stage.
+        n_phases: spin phases tried in the second stage, evenly spaced (the basin in phase is about +-0.3 rad
+            wide: from 12 starts, 5 reach the minimum on the synthetic backhand of the tests).
         n_periods: row periods, spread over the declared bounds, the first stage starts from (period free).
         horizon_rows: each stage fits the first this many rows after the release, then more, then all.
         log: a callable taking a line of progress, or None.
