@@ -1,5 +1,6 @@
-"""Print the at-rest noise and bias of the three flatball-ins logs and two estimates of their row period,
-as the tables of docs/identify.md ("Instrumented disc"). Run from the repository root:
+"""Print the at-rest noise and bias of the three flatball-ins logs, two estimates of their row period, and
+what their flight rows show without a fit, as the tables of docs/identify.md ("Instrumented disc"). Run
+from the repository root:
 
     python tests/data/flatball-ins/rest_table.py
 """
@@ -53,11 +54,43 @@ def main() -> None:
         periods.append((name[11:], per, 1e3 * lo / per, 1e3 * hi / per, 1e3 * dt_decay, n,
                         f.impact_row - f.release_row))
     print()
+    glance(periods)
+    print()
     print("| log | rows per barometer reading | row period from it (ms), task period 100-105 ms | row period from the "
           "accelerometer's decay after landing (ms), rows | rows release to impact |")
     print("|---|---|---|---|---|")
     for name, per, lo, hi, dec, n, rows in periods:
         print(f"| {name} | {per:.3f} | {lo:.2f}-{hi:.2f} | {dec:.2f}, {n} | {rows} |")
+
+
+def glance(periods) -> None:
+    """The flight rows (from 40 after the release to 5 before the impact; the spin decay from 5 after),
+    with no fit: the spin's decay (a log-linear fit of |gz|) and the CNr it means under the code form
+    ``CNr omega`` (App. B) with the thesis's Ia, over the two clocks' range; the board's radius (the median
+    of |a_xy| / gz^2); the normal specific force; the gyro's in-plane DC and the tilt it means; the wobble
+    (the median |g_xy|) and its turn per row in the board's axes over the spin's (``Ia/Id - 1`` for a free
+    symmetric top)."""
+    ia = 2.352e-3
+    print("| log | spin decay | CNr (1e-5) | r (mm) | az (g) | gyro DC gx, gy (deg/s), tilt (deg) | wobble (deg/s), "
+          "turn / spin |")
+    print("|---|---|---|---|---|---|---|")
+    for name, (_, _, lo, hi, dec, _, _) in zip(NAMES, periods, strict=True):
+        f = convert_flatball_ins(HERE / f"{name}.csv")
+        a, b = f.release_row + 40, f.impact_row - 5
+        d = f.data[a:b]
+        k = np.arange(f.release_row + 5, b)
+        slope = np.polyfit(k, np.log(np.abs(f.data[k, 5])), 1)[0]  # per row
+        decay = 1 - math.exp(slope * (b - f.release_row - 5))
+        cnr = [slope / (dt * 1e-3) * ia * 1e5 for dt in (hi, dec, lo)]
+        r = np.median(np.hypot(d[:, 0], d[:, 1]) / d[:, 5] ** 2)
+        dc = d[:, 3:5].mean(axis=0)
+        tilt = math.degrees(math.atan2(math.hypot(*dc), abs(d[:, 5].mean())))
+        c = d[:, 3] + 1j * d[:, 4]
+        turn = np.angle(c[1:] / c[:-1]) / (0.5 * (d[1:, 5] + d[:-1, 5]))  # = (turn / spin) x dt
+        ratio = [np.median(turn) / (dt * 1e-3) for dt in (dec, hi, lo)]
+        print(f"| {name[11:]} | {100 * decay:.1f} % | {min(cnr):.2f} to {max(cnr):.2f} | {1e3 * r:.2f} | "
+              f"{np.mean(d[:, 2]) / G0:+.2f} | {math.degrees(dc[0]):+.1f}, {math.degrees(dc[1]):+.1f}, {tilt:.2f} | "
+              f"{math.degrees(np.median(np.abs(c))):.0f}, {min(ratio):.2f}-{max(ratio):.2f} |")
 
 
 if __name__ == "__main__":
