@@ -29,6 +29,8 @@ CRp
 CNr
 _.quaternion  # FlightResult readouts (frisbee_gym/physics/result.py)
 _.landing_position  # FlightResult and BatchResult readouts
+_.predicted  # ImuFit's model log, for plots (frisbee_gym/identify/imufit.py)
+_.remap  # SensorSpec's axis remap, written to and read from a log's header (frisbee_gym/identify/sensorlog.py)
 fit_pivot_brake  # how ArmModel.pivot_brake was fitted (docs/arm.md), run by hand (frisbee_gym/arm/variants.py)
 LWAXIS  # transcribed with the thesis's arm parameters; its use is cut off in the OCR (frisbee_gym/arm/params.py)
 
