@@ -25,7 +25,7 @@ def test_tableau_order_conditions():
     """ARK3(2)4L[2]SA: both tables consistent with one c, order 3 with shared b (the additive
     coupling conditions reduce to b.AE c = b.AI c = 1/6 when the two c agree), embedding order 2,
     stiffly accurate implicit table (b = its last row, so the stiff limit is exact)."""
-    AE, AI, b, d, c = kernels._ARK_AE, kernels._ARK_AI, kernels._ARK_B, kernels._ARK_D, kernels._ARK_C
+    AE, AI, b, d, c = kernels.ARK_AE, kernels.ARK_AI, kernels.ARK_B, kernels.ARK_D, kernels.ARK_C
     np.testing.assert_allclose(AE.sum(1), c, atol=1e-15)
     np.testing.assert_allclose(AI.sum(1), c, atol=1e-15)
     assert np.allclose(np.triu(AE), 0) and np.allclose(np.triu(AI, 1), 0)
@@ -49,8 +49,8 @@ def test_split_state_round_trip(f2302):
     y = thesis_to_public(f2302)
     z = np.empty(kernels.N_SPLIT)
     back = np.empty(13)
-    kernels._to_split(y, z)
-    kernels._from_split(z, back)
+    kernels.to_split(y, z)
+    kernels.from_split(z, back)
     np.testing.assert_allclose(back, y, atol=1e-14)
     n = normal_up(y)
     assert abs(z[10:13] @ n) < 1e-14  # wp is in the disc plane

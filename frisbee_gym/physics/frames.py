@@ -25,7 +25,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+
+from .jit import njit_cached
 
 _P = np.array([1.0, -1.0, -1.0])
 
@@ -55,7 +56,7 @@ def rot_z(a: np.ndarray | float) -> np.ndarray:
     return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit_cached(nogil=True, inline="always")
 def turn_about_z(c, s, x, y):
     """``(x, y)`` turned about the vertical by the angle whose cosine and sine are ``(c, s)``: the first two
     rows of :func:`rot_z` in scalar compiled code (z is unchanged)."""
@@ -84,13 +85,13 @@ def matrix_to_quat(R: np.ndarray) -> np.ndarray:
     return q.reshape(shape + (4,))
 
 
-@njit(cache=True)
+@njit_cached()
 def _quats_from_matrices(m, q):
     for i in range(m.shape[0]):
         quat_from_matrix(m[i], q[i])
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit_cached(nogil=True, inline="always")
 def quat_from_matrix(R, q):
     """Unit quaternion ``q`` (4,) = (w, x, y, z), w >= 0, of the proper rotation matrix ``R`` (3, 3) (compiled).
 
@@ -272,7 +273,7 @@ def release_states(speed, spin, pitch, roll, aoa, height=1.0, direction=0.0) -> 
     return y
 
 
-@njit(cache=True, inline="always")
+@njit_cached(inline="always")
 def normalize_quaternion(y):
     """Scale ``y[6:10]`` (a 13-state's quaternion) to unit norm in place; returns the norm it had. The
     sum is taken as (w^2 + y^2) + (x^2 + z^2), the order numpy's einsum used here before this was
@@ -284,7 +285,7 @@ def normalize_quaternion(y):
     return qn
 
 
-@njit(cache=True)
+@njit_cached()
 def normalize_quaternions(Y):
     """:func:`normalize_quaternion` on every row of (N, 13) ``Y``; returns the smallest norm found."""
     smallest = math.inf
@@ -293,13 +294,13 @@ def normalize_quaternions(Y):
     return smallest
 
 
-@njit(cache=True)
+@njit_cached()
 def _release_states_into(v, w, pit, rol, aoa, h, dirn, out):
     for i in range(v.shape[0]):
         release_state_into(v[i], w[i], pit[i], rol[i], aoa[i], h[i], dirn[i], out[i])
 
 
-@njit(cache=True, inline="always")
+@njit_cached(inline="always")
 def release_state_into(speed, spin, pitch, roll, aoa, height, direction, y):
     """The public initial state (13,) of one release, written into ``y`` (compiled; angles in degrees).
 
@@ -352,6 +353,6 @@ def release_state(release: Release) -> np.ndarray:
     return y
 
 
-@njit(cache=True)
+@njit_cached()
 def _release_state(speed, spin, pitch, roll, aoa, height, direction, y):
     release_state_into(speed, spin, pitch, roll, aoa, height, direction, y)
