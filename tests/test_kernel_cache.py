@@ -9,6 +9,7 @@ same kernel cached both ways, one module constant edited between two processes.
 
 from __future__ import annotations
 
+import ast
 import json
 import os
 import subprocess
@@ -98,6 +99,25 @@ def test_flight_and_arm_kernels_are_keyed_on_the_physics_files_they_reach():
     step = source_closure(arm / "step.py", "frisbee_gym.arm.step")
     assert {arm / "model.py", arm / "release.py", arm / "kinematics.py", arm / "_generated_arm.py",
             arm / "params.py", phys / "frames.py", phys / "disc.py"} <= set(step)
+
+
+def _cached_by_numba(tree: ast.Module) -> bool:
+    """Whether a decorator in the module calls njit/jit with cache=True (numba's own stamp)."""
+    for node in ast.walk(tree):
+        if isinstance(node, ast.FunctionDef):
+            for d in node.decorator_list:
+                if isinstance(d, ast.Call) and any(k.arg == "cache" for k in d.keywords):
+                    return True
+    return False
+
+
+def test_numba_caches_only_modules_that_import_nothing_of_the_package():
+    """A function cached by numba's own ``cache=True`` is stale-proof only if its file imports nothing
+    else of the package (the generated arm equations); every other cached kernel uses njit_cached."""
+    for f in sorted(PACKAGE.rglob("*.py")):
+        if _cached_by_numba(ast.parse(f.read_text())):
+            module = ".".join(f.relative_to(PACKAGE.parent).with_suffix("").parts)
+            assert source_closure(f, module) == (f,), f"{f}: use frisbee_gym.physics.jit.njit_cached"
 
 
 def test_the_cache_option_is_refused():

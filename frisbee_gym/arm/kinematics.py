@@ -23,8 +23,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 from scipy.interpolate import BPoly, CubicHermiteSpline, PPoly
+
+from frisbee_gym.physics.jit import njit_cached
 
 # (max, min, at release, rate at release, peak rate, time of peak rate); deg, deg/s, s.
 TABLE_4_3: dict[str, tuple[float, float, float, float, float, float]] = {
@@ -123,7 +124,7 @@ class Profile:
         return out
 
 
-@njit(cache=True, nogil=True)
+@njit_cached(nogil=True)
 def profile_eval(t, x, c, n, out):
     """Value, rate and acceleration of every channel of a :class:`Profile` at time ``t`` into out (C, 3)."""
     D = c.shape[2]
@@ -189,7 +190,7 @@ def torso_profile(
     return Profile.from_ppolys(polys)
 
 
-@njit(cache=True, nogil=True)
+@njit_cached(nogil=True)
 def torso_state(t, x, c, n, buf, tor):
     """Fill the 18-vector ``tor`` (layout of ``_generated_arm.TOR_NAMES``) at time t.
 

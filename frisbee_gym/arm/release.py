@@ -32,11 +32,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from frisbee_gym.arm.model import HandState
 from frisbee_gym.arm.params import IA_DISC, ID_DISC, MASS_DISC, grip_axes
 from frisbee_gym.physics.frames import quat_from_matrix, turn_about_z
+from frisbee_gym.physics.jit import njit_cached
 
 
 @dataclass(frozen=True)
@@ -67,7 +67,7 @@ N_SUMMARY = len(SUMMARY_FIELDS)
 _RAD2DEG = 180.0 / math.pi
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit_cached(nogil=True, inline="always")
 def pivot_release(v, w, n, r, brake, disc_mass, Ia):
     """The disc pivoting out of the fingers at release: ``v``, ``w`` (3,) are updated in place.
 
@@ -120,7 +120,7 @@ def pivot_release(v, w, n, r, brake, disc_mass, Ia):
     w[2] += dw * n[2]
 
 
-@njit(cache=True, nogil=True)
+@njit_cached(nogil=True)
 def disc_release(pos, vel, R_hand, omega, grip, cs, ss, disc_mass, Ia, Id, r_gc, brake, y13, summ):
     """The disc's public 13-state ``y13`` and its summary ``summ`` (N_SUMMARY,) from the hand's state.
 

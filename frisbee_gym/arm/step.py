@@ -10,10 +10,9 @@ Everything constant over an episode travels in one float64 vector ``par`` (:func
 in the ``P_*`` offsets) so that the call has few arguments to unbox. Sums are left to right, the
 observation is clipped into the box after non-finite entries are set to 0, as the env always did.
 
-numba's on-disk cache (``cache=True``) is keyed on this file only: after editing
-:mod:`frisbee_gym.arm.model`, :mod:`frisbee_gym.arm.kinematics`, :mod:`frisbee_gym.arm.release` or the
-generated code, touch this file
-(or clear ``__pycache__``) so that these functions are compiled again.
+The functions are cached on disk with :func:`frisbee_gym.physics.jit.njit_cached`, keyed on this file and
+every module it imports (the arm's model, kinematics, release and generated equations, the physics'
+frames), so an edit of any of them compiles them again on the next import.
 """
 
 from __future__ import annotations
@@ -21,12 +20,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from frisbee_gym.arm import _generated_arm as gen
 from frisbee_gym.arm.kinematics import torso_state
 from frisbee_gym.arm.model import joint_power, rk4_into
 from frisbee_gym.arm.release import disc_release
+from frisbee_gym.physics.jit import njit_cached
 
 N_OBS = 28
 # offsets into the parameter vector ``par``
@@ -69,7 +68,7 @@ def pack_params(torque_limits, joint_ranges, obs_high, grip_normal, obs_tail, dt
     return par
 
 
-@njit(cache=True, nogil=True)
+@njit_cached(nogil=True)
 def _observe(y, t, par, dp, px, pc, pn, buf, tor, pos, v, R, w, out):
     """The 28 observations at state y and time t into ``out`` (float32), as documented by the env."""
     torso_state(t, px, pc, pn, buf, tor)
@@ -108,7 +107,7 @@ def _observe(y, t, par, dp, px, pc, pn, buf, tor, pos, v, R, w, out):
     return None
 
 
-@njit(cache=True, nogil=True)
+@njit_cached(nogil=True)
 def observe(y, t, par, dp, px, pc, pn, out):
     """The observation (28,) at state y (13,) and time t into ``out`` (float32)."""
     _observe(y, t, par, dp, px, pc, pn, np.empty((pn.shape[0], 3)), np.empty(18), np.empty((10, 3)),
@@ -116,7 +115,7 @@ def observe(y, t, par, dp, px, pc, pn, out):
     return None
 
 
-@njit(cache=True, nogil=True)
+@njit_cached(nogil=True)
 def control_step(a, y, t, t_new, n_sub, par, dp, px, pc, pn, out):
     """One control step from time t to t_new = t + dt with the action ``a`` (7,) (``a[6]`` is not read).
 
@@ -182,7 +181,7 @@ def control_step(a, y, t, t_new, n_sub, par, dp, px, pc, pn, out):
     return r_effort, r_limits, code, p
 
 
-@njit(cache=True, nogil=True)
+@njit_cached(nogil=True)
 def release_state(y, t, dp, px, pc, pn, grip, cs, ss, disc_mass, Ia, Id, r_gc, brake, y13, summ):
     """The disc released from the arm state ``y`` at time ``t``: its public 13-state and summary.
 
