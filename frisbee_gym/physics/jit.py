@@ -14,10 +14,10 @@ The entries live where numba puts its own (``__pycache__`` beside the file, or `
 the user-wide cache), as ``.nbi`` / ``.nbc`` files; an entry with another stamp is overwritten by the next
 compile, so stale ones do not pile up.
 
-Module state: the one piece is :func:`_parse`'s memo (``functools.lru_cache``) of each source file's
-hash and imports, keyed on its path, size and modification time, so that the seventy-odd jitted functions
-of one import read and parse each file once. It holds facts about files, never compiled code; a file that
-changes gets a new key.
+Module state: the one piece is :func:`_parse`'s memo (``functools.cache``) of each source file's hash
+and imports, keyed on its path, size and modification time, so that the sixty-odd jitted functions of
+the flight core and the arm read and parse each file once per process. It holds facts about files, never
+compiled code; a file that changes gets a new key.
 
 numba has no public hook for a dispatcher's cache class: ``Dispatcher.enable_caching`` (what
 ``cache=True`` calls) sets ``dispatcher._cache = FunctionCache(py_func)``; :func:`njit_cached` does the
