@@ -29,6 +29,7 @@ CRp
 CNr
 _.quaternion  # FlightResult readouts (frisbee_gym/physics/result.py)
 _.landing_position  # FlightResult and BatchResult readouts
+mtime_ns  # physics/jit.py _parse: an argument that only keys functools.cache's memo, so an edit is read again
 _.predicted  # ImuFit's model log, for plots (frisbee_gym/identify/imufit.py)
 _.remap  # SensorSpec's axis remap, written to and read from a log's header (frisbee_gym/identify/sensorlog.py)
 fit_pivot_brake  # how ArmModel.pivot_brake was fitted (docs/arm.md), run by hand (frisbee_gym/arm/variants.py)
