@@ -16,9 +16,11 @@ from typing import Any
 
 import numpy as np
 
+from frisbee_gym.arm.actuators import N_ACT, excitation_for_torque
 from frisbee_gym.arm.control import KD, KP, ComputedTorque
 from frisbee_gym.arm.model import inverse_dynamics
 from frisbee_gym.arm.params import DISC_DIAMETER
+from frisbee_gym.arm.step import OBS_ACT
 
 
 class ArmHandcrafted:
@@ -64,8 +66,13 @@ class ArmHandcrafted:
                 continue
             tau = self.torque(t, o[0:6], o[6:12])
             self.last_unclipped = tau
-            a = np.clip(tau / self.env.torque_limits, -1.0, 1.0)
-            self.last_torque = a * self.env.torque_limits
+            if self.env.muscle:  # the excitations whose step-mean torques are the law's
+                a = excitation_for_torque(self.env.actuator, tau, o[OBS_ACT:OBS_ACT + N_ACT], o[0:6], o[6:12],
+                                          self.env.dt)
+                self.last_torque = tau
+            else:
+                a = np.clip(tau / self.env.torque_limits, -1.0, 1.0)
+                self.last_torque = a * self.env.torque_limits
             actions[k, :6] = self._residual(t, o, a) if self.env.action_mode == "residual" else a
             actions[k, 6] = -1.0
         return (actions[0] if single else actions), None
@@ -74,8 +81,7 @@ class ArmHandcrafted:
         """In ``action_mode="residual"``: the residual that makes the env apply the torque fractions ``a``
         (exactly 0 with the env's own gains, which are the defaults; else exact while it fits the box).
         The release channel needs no change: +-1 releases / holds in either mode."""
-        law = self.env._law.torque(t, o[0:6], o[6:12]) / self.env.torque_limits
-        return np.clip((a - law) / self.env.residual_fraction, -1.0, 1.0)
+        return np.clip((a - self.env.law_action()) / self.env.residual_fraction, -1.0, 1.0)
 
 
 def report(seed: int = 0, arm_model: str = "measured-release") -> dict[str, Any]:

@@ -24,6 +24,15 @@ import numpy as np
 from numba import njit
 
 from frisbee_gym.arm import _generated_arm as gen
+from frisbee_gym.arm.actuators import (
+    N_ACT,
+    N_MUSCLE,
+    activation_at,
+    excitations_from_action,
+    joint_rates_into,
+    muscle_torque,
+    rk4_muscle_into,
+)
 from frisbee_gym.arm.kinematics import torso_state
 from frisbee_gym.arm.model import joint_power, rk4_into
 from frisbee_gym.arm.release import disc_release
@@ -41,7 +50,11 @@ P_EFFORT = 52  # effort weight
 P_LIMIT = 53  # joint-limit weight
 P_HYPER = 54  # elbow hyperextension allowed, rad
 P_TOL = 55  # range tolerance, rad
-N_PAR = 56
+P_MODE = 56  # the actuator: 0 the torque box, 1 the muscle torque generators
+P_MUS = 57  # (N_MUSCLE,) the generators' block (frisbee_gym.arm.actuators.MuscleSpec.pack)
+N_PAR = P_MUS + N_MUSCLE
+#: the observation's activations (muscle actuators): entries N_OBS .. N_OBS + N_ACT - 1
+OBS_ACT = N_OBS
 
 #: failure codes returned by :func:`control_step` (0 = none); the env adds "no release by t_max"
 FAIL_NONE = 0
@@ -51,9 +64,14 @@ FAIL_RANGE = 3
 
 
 def pack_params(torque_limits, joint_ranges, obs_high, grip_normal, obs_tail, dt: float, effort_weight: float,
-                limit_weight: float, hyperextension: float, range_tolerance: float) -> np.ndarray:
-    """The ``par`` vector: joint ranges (6, 2) in rad, the other angles in rad, weights as the env has them."""
+                limit_weight: float, hyperextension: float, range_tolerance: float,
+                muscle: np.ndarray | None = None) -> np.ndarray:
+    """The ``par`` vector: joint ranges (6, 2) in rad, the other angles in rad, weights as the env has them;
+    ``muscle`` the generators' block (then ``torque_limits`` is unused), None for the torque box."""
     par = np.zeros(N_PAR)
+    if muscle is not None:
+        par[P_MODE] = 1.0
+        par[P_MUS:P_MUS + N_MUSCLE] = muscle
     jr = np.asarray(joint_ranges, dtype=float)
     par[P_LIM:P_LIM + 6] = torque_limits
     par[P_LO:P_LO + 6] = jr[:, 0]
@@ -117,14 +135,17 @@ def observe(y, t, par, dp, px, pc, pn, out):
 
 
 @njit(cache=True, nogil=True)
-def control_step(a, y, t, t_new, n_sub, par, dp, px, pc, pn, out):
+def control_step(a, y, act, t, t_new, n_sub, par, dp, px, pc, pn, out):
     """One control step from time t to t_new = t + dt with the action ``a`` (7,) (``a[6]`` is not read).
 
     ``y`` (13,) = (q, u, work) is advanced in place, unless the new state has a non-finite entry (then
-    it is kept). The observation at t_new goes into ``out`` (28,) float32. Returns
+    it is kept). With the torque box ``a[0:6]`` are torque fractions held over the step; with the muscle
+    generators (``par[P_MODE] == 1``) they are the excitations, ``act`` (12,) the activations, advanced
+    in place in closed form (and written into ``out[OBS_ACT:OBS_ACT + 12]``; ``act`` is unused by the box).
+    The observation at t_new goes into ``out`` (28,, or 40, float32). Returns
     ``(reward_effort, reward_limits, failure code, joint power)``: effort ``-w_e dt sum(a^2)`` and limits
     ``-w_l dt sum(excess)`` (0 when no joint is out of range), with ``a`` clipped to [-1, 1] and NaN
-    read as 0; the joint power of the step's torques at the state the step ends in.
+    read as 0; the joint power of the torques at the state the step ends in.
     """
     nb = pn.shape[0]
     buf = np.empty((nb, 3))
@@ -150,7 +171,18 @@ def control_step(a, y, t, t_new, n_sub, par, dp, px, pc, pn, out):
             x = -1.0
         ac[i] = x
         tau[i] = x * par[P_LIM + i]
-    rk4_into(y, t, par[P_DT], n_sub, tau, dp, px, pc, pn, buf, tor, M, F, B, k1, k2, k3, k4, yt, yc)
+    muscle = par[P_MODE] == 1.0
+    if muscle:
+        mp = par[P_MUS:P_MUS + N_MUSCLE]
+        ex = np.empty(N_ACT)
+        a1 = np.empty(N_ACT)
+        rate = np.empty(6)
+        excitations_from_action(a, ex)
+        rk4_muscle_into(y, t, par[P_DT], n_sub, act, ex, mp, dp, px, pc, pn, buf, tor, M, F, B, k1, k2, k3, k4, yt,
+                        yc, a1, rate, tau)
+        activation_at(act, ex, par[P_DT], mp, a1)
+    else:
+        rk4_into(y, t, par[P_DT], n_sub, tau, dp, px, pc, pn, buf, tor, M, F, B, k1, k2, k3, k4, yt, yc)
     code = FAIL_NONE
     for i in range(13):
         if not math.isfinite(yc[i]):
@@ -176,6 +208,12 @@ def control_step(a, y, t, t_new, n_sub, par, dp, px, pc, pn, out):
             code = FAIL_HYPEREXTENSION
         elif worst > par[P_TOL]:
             code = FAIL_RANGE
+    if muscle:
+        for j in range(N_ACT):
+            act[j] = a1[j]
+            out[OBS_ACT + j] = a1[j]
+        joint_rates_into(y[0:6], y[6:12], B, rate)
+        muscle_torque(act, rate, mp, tau)
     p = joint_power(y[0:6], y[6:12], tau, B)
     _observe(y, t_new, par, dp, px, pc, pn, buf, tor, np.empty((10, 3)), np.empty(3), np.empty((3, 3)), np.empty(3),
              out)

@@ -13,6 +13,14 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from frisbee_gym.arm.actuators import (
+    N_ACT,
+    BoxSpec,
+    MuscleSpec,
+    activation_for_torque,
+    actuator_spec,
+    excitation_for_torque,
+)
 from frisbee_gym.arm.control import ComputedTorque
 from frisbee_gym.arm.kinematics import acceleration_start, joint_profile, torso_state
 from frisbee_gym.arm.model import hand_state
@@ -24,6 +32,7 @@ from frisbee_gym.arm.step import (
     FAIL_NONFINITE,
     FAIL_RANGE,
     N_OBS,
+    OBS_ACT,
     P_TAIL,
     control_step,
     observe,
@@ -76,7 +85,10 @@ class ArmThrowEnv(gym.Env):
     (t = -0.37 s, release of the measured throws at t = 0) until release.
 
     ## Action Space
-    ``Box(-1, 1, (7,), float32)``. ``a[0:6]`` are joint torques as fractions of ``torque_limits``
+    ``Box(-1, 1, (7,), float32)``. With the default ``actuator="muscle"`` ``a[0:6]`` are the neural
+    excitations of the six DOFs' torque generators (:mod:`frisbee_gym.arm.actuators`: Hill torque/velocity
+    curves, first-order activation; ``a > 0`` drives the positive direction's generator); with
+    ``actuator="box"`` they are joint torques as fractions of ``torque_limits``
     (default 80, 80, 30, 40, 10, 10 N m): shoulder horizontal adduction (about the humerus z axis),
     adduction (y), external rotation (x), elbow flexion, pronation, wrist flexion (App. C's HMAG3, HMAG2,
     HMAG1, EMAG3, EMAG1, WMAG3), held for one control step. ``a[6] > 0`` releases the disc at the start
@@ -205,6 +217,7 @@ class ArmThrowEnv(gym.Env):
         residual_fraction: float = 0.25,
         residual_release_bias: float = 0.9,
         torque_rate_weight: float = 0.0,
+        actuator: str | MuscleSpec | BoxSpec = "muscle",
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
@@ -240,7 +253,9 @@ class ArmThrowEnv(gym.Env):
         self.render_mode = render_mode
         self.dt = float(dt)
         self.n_substeps = int(n_substeps)
-        self.torque_limits = lim
+        self.actuator = BoxSpec(tuple(lim)) if actuator == "box" else actuator_spec(actuator)
+        self.muscle = isinstance(self.actuator, MuscleSpec)
+        self.torque_limits = np.asarray(self.actuator.torque_limits) if not self.muscle else None
         self.joint_ranges = rng * DEG
         self.reward_mode = reward
         self._targets = TargetSpec(x_range=target_x_range, y_range=target_y_range, hit_radius=hit_radius,
@@ -287,8 +302,10 @@ class ArmThrowEnv(gym.Env):
         self.t_max = float(t_max)
         self.max_steps = int(round((self.t_max - self.t0) / self.dt))
         self.action_space = spaces.Box(-1.0, 1.0, (7,), np.float32)
-        high = np.concatenate([_OBS_HIGH, [_POTENTIAL_HIGH]]) if self.observe_potential else _OBS_HIGH
-        self.observation_space = spaces.Box(-high.astype(np.float32), high.astype(np.float32), dtype=np.float32)
+        high = np.concatenate([_OBS_HIGH, np.ones(N_ACT * self.muscle), [_POTENTIAL_HIGH] * self.observe_potential])
+        low = -high
+        low[N_OBS:N_OBS + N_ACT * self.muscle] = 0.0  # activations lie in [0, 1]
+        self.observation_space = spaces.Box(low.astype(np.float32), high.astype(np.float32), dtype=np.float32)
         self._y = np.zeros(13)
         self._t = self.t0
         self._steps = 0
@@ -309,7 +326,8 @@ class ArmThrowEnv(gym.Env):
         self._reward_keys = self.reward_keys()
         self._parts0 = dict.fromkeys(self._reward_keys, 0.0)
         # the jitted step writes the first N_OBS entries; the potential (if observed) is the last
-        self._obs_full = np.zeros(N_OBS + int(self.observe_potential), dtype=np.float32)
+        self._n_obs = N_OBS + N_ACT * self.muscle
+        self._obs_full = np.zeros(self._n_obs + int(self.observe_potential), dtype=np.float32)
         self._obs32 = self._obs_full[:N_OBS]
         self._phi = 0.0  # the potential of the current state (0 unless shaping or observed)
         self._need_phi = self.shaping or self.observe_potential
@@ -317,13 +335,23 @@ class ArmThrowEnv(gym.Env):
         self._law = ComputedTorque(reference=self.reference, torso=self.torso, dp=self._dp, dt=self.dt)
         self._act = np.zeros(7)
         self._frac_prev = np.zeros(6)  # the previous control step's applied torque fractions (torque_rate_weight)
+        # the generators' activations (muscle actuators); at reset, those that hold the hand-crafted law's
+        # torques at the reference start state (the arm is mid-wind-up at t0, not relaxed)
+        self._actv = np.zeros(N_ACT)
+        self._actv0 = self._start_activations(ref0) if self.muscle else np.zeros(N_ACT)
         self._par = self._pack()
+
+    def _start_activations(self, ref0: np.ndarray) -> np.ndarray:
+        """Activations (12,) whose torques at the reference start state are the hand-crafted law's there."""
+        tau = self._law.torque(self.t0, ref0[:, 0], ref0[:, 1])
+        return np.minimum(activation_for_torque(self.actuator, tau, ref0[:, 0], ref0[:, 1]), 1.0)
 
     def _pack(self) -> np.ndarray:
         """The jitted step's constants (:func:`frisbee_gym.arm.step.pack_params`); rebuilt at every reset."""
-        return pack_params(self.torque_limits, self.joint_ranges, _OBS_HIGH, self._grip_normal, self._obs_tail(),
+        lim = np.ones(6) if self.muscle else self.torque_limits
+        return pack_params(lim, self.joint_ranges, _OBS_HIGH, self._grip_normal, self._obs_tail(),
                            self.dt, self.effort_weight, self.limit_weight, self.hyperextension,
-                           self.range_tolerance)
+                           self.range_tolerance, self.actuator.pack() if self.muscle else None)
 
     def _obs_tail(self) -> tuple[float, float]:
         if self.reward_mode == "target":
@@ -340,11 +368,13 @@ class ArmThrowEnv(gym.Env):
         """The observation now (non-finite entries -> 0, clipped into the box), a new float32 array."""
         p = self.torso
         observe(self._y, self._t, self._par, self._dp, p.x, p.c, p.n, self._obs32)
+        if self.muscle:
+            self._obs_full[OBS_ACT:OBS_ACT + N_ACT] = self._actv
         return self._finish_obs()
 
     def _finish_obs(self) -> np.ndarray:
         if self.observe_potential:
-            self._obs_full[N_OBS] = min(max(self._phi / _POTENTIAL_SCALE, -_POTENTIAL_HIGH), _POTENTIAL_HIGH)
+            self._obs_full[self._n_obs] = min(max(self._phi / _POTENTIAL_SCALE, -_POTENTIAL_HIGH), _POTENTIAL_HIGH)
         return self._obs_full.copy()
 
     def _fly_now(self) -> tuple[str | None, ReleaseOutcome | None]:
@@ -394,6 +424,7 @@ class ArmThrowEnv(gym.Env):
         y = self._y
         y[:12] = self._start_mid + (self._start_low + self._start_span * self.np_random.random(12))
         y[12] = 0.0
+        self._actv[:] = self._actv0
         if self.reward_mode == "target":
             self._target = self._targets.draw(self.np_random)
         self._t = self.t0
@@ -415,16 +446,27 @@ class ArmThrowEnv(gym.Env):
         return ("reward_effort", "reward_limits", *rate, *flight, "reward_fail", *shaping)
 
     def _actuation(self, a: np.ndarray) -> None:
-        """The torque fractions of this step into ``_act``: the action, or in residual mode the hand-crafted
-        computed torque plus ``residual_fraction`` times the action (each clipped to [-1, 1])."""
+        """The torque fractions (or excitations) of this step into ``_act``: the action, or in residual mode
+        the hand-crafted computed torque's (its excitations with muscles) plus ``residual_fraction`` times the
+        action (each clipped to [-1, 1])."""
         act = self._act
         act[:] = a  # the kernel always gets one array type (float64, C order, writable): no recompiles
         if self.action_mode == "residual":
-            tau = self._law.torque(self._t, self._y[:6], self._y[6:12])
+            base = self.law_action()
             for i in range(6):
                 x = act[i] if act[i] == act[i] else 0.0  # NaN -> no residual
                 x = min(max(x, -1.0), 1.0)
-                act[i] = min(max(tau[i] / self.torque_limits[i] + self.residual_fraction * x, -1.0), 1.0)
+                act[i] = min(max(base[i] + self.residual_fraction * x, -1.0), 1.0)
+
+    def law_action(self) -> np.ndarray:
+        """The hand-crafted computed-torque law's action (6,) now: its torques as fractions of the box's
+        limits (not clipped: the residual is added first), or with muscles the excitations whose step-mean
+        torques they are (:func:`frisbee_gym.arm.actuators.excitation_for_torque`)."""
+        q, u = self._y[:6], self._y[6:12]
+        tau = self._law.torque(self._t, q, u)
+        if self.muscle:
+            return excitation_for_torque(self.actuator, tau, self._actv, q, u, self.dt)
+        return tau / self.torque_limits
 
     def _torque_rate_term(self, first: bool) -> float:
         """``-torque_rate_weight * sum |f - f_prev|`` over the six applied torque fractions (clipped, NaN ->
@@ -452,8 +494,8 @@ class ArmThrowEnv(gym.Env):
         self._steps += 1
         self._t = self.t0 + self._steps * self.dt
         p = self.torso
-        r_effort, r_limits, code, power = control_step(self._act, self._y, t, self._t, self.n_substeps, self._par,
-                                                       self._dp, p.x, p.c, p.n, self._obs32)
+        r_effort, r_limits, code, power = control_step(self._act, self._y, self._actv, t, self._t, self.n_substeps,
+                                                       self._par, self._dp, p.x, p.c, p.n, self._obs_full)
         if code == FAIL_NONE and self._steps >= self.max_steps:
             code = FAIL_T_MAX
         parts = self._parts0.copy()
