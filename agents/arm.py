@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from frisbee_gym.arm.actuators import N_ACT, excitation_for_torque
+from frisbee_gym.arm.actuators import N_ACT, excitation_for_torque, torques
 from frisbee_gym.arm.control import KD, KP, ComputedTorque
 from frisbee_gym.arm.model import inverse_dynamics
 from frisbee_gym.arm.params import DISC_DIAMETER
@@ -109,8 +109,12 @@ def report(seed: int = 0, arm_model: str = "measured-release") -> dict[str, Any]
     for _ in range(base.max_steps + 1):
         a, _ = pol.predict(obs)
         if a[6] <= 0:
-            tau = a[:6] * base.torque_limits
-            clipped += int(np.any(np.abs(pol.last_unclipped) > base.torque_limits))
+            if base.muscle:  # the generators' torques at the step's start (they change over the step)
+                tau = torques(base.actuator, base._actv, base._y[:6], base._y[6:12])
+                clipped += int(np.any(np.abs(a[:6]) >= 1.0))
+            else:
+                tau = a[:6] * base.torque_limits
+                clipped += int(np.any(np.abs(pol.last_unclipped) > base.torque_limits))
             ts.append(base._t)
             taus.append(tau)
             rates = joint_rates(base._y[:6], base._y[6:12])

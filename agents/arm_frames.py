@@ -20,6 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from frisbee_gym.arm.actuators import torques as actuator_torques
+
 
 def episode_frames(env: Any, policy: Any, seed: int, times: tuple[float, ...]) -> tuple[list, dict]:
     """RGB frames of one episode at the steps nearest ``times`` (before release), and the last info.
@@ -35,9 +37,10 @@ def episode_frames(env: Any, policy: Any, seed: int, times: tuple[float, ...]) -
             if t not in frames and base._t >= t - 1e-9:
                 frames[t] = env.render()
         a, _ = policy.predict(obs, deterministic=True)
+        start = base.muscle and actuator_torques(base.actuator, base._actv, base._y[:6], base._y[6:12])
         obs, _, term, trunc, info = env.step(a)
-        if not info.get("released"):
-            torques.append(base._act[:6] * base.torque_limits)  # what this control step applied
+        if not info.get("released"):  # what this control step applied (the generators': at its start)
+            torques.append(start if base.muscle else base._act[:6] * base.torque_limits)
         if term or trunc:
             break
     info["torques"] = np.array(torques).reshape(-1, 6)

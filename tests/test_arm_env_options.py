@@ -141,3 +141,50 @@ def test_torque_rate_penalty_is_the_total_variation_of_the_applied_fractions():
     assert rates[1] == pytest.approx(-w * (0.2 + 0.0 + 1.0 + 0.0 + 0.0 + 0.3), abs=1e-12)
     plain = _run(ArmThrowEnv(), acts, seed=1)[1]
     assert sum(rewards) == pytest.approx(sum(plain) + sum(rates), abs=1e-12)
+
+
+def test_documented_arguments_are_the_signature():
+    """The docstring's Arguments section names exactly the env's keyword arguments, and each reaches the
+    task record (no option documented that does not exist, none that exists undocumented)."""
+    import inspect
+    import re
+
+    doc = ArmThrowEnv.__doc__
+    section = doc[doc.index("## Arguments"):doc.index("## Version History")]
+    documented = set(re.findall(r"``([a-z_0-9]+)``", section))
+    params = set(inspect.signature(ArmThrowEnv.__init__).parameters) - {"self"}
+    assert documented == params, (documented ^ params)
+    env = ArmThrowEnv(actuator="box", torque_limits=(50.0,) * 6, shaping=True, shaping_gamma=0.9,
+                      reward="target", hit_radius=3.0, residual_fraction=0.5)
+    t = env.task
+    assert t.action.actuator.torque_limits == (50.0,) * 6 and t.shaping.gamma == 0.9
+    assert t.reward.mode == "target" and t.reward.targets.hit_radius == 3.0 and t.action.residual_fraction == 0.5
+
+
+def test_release_info_has_the_landing_keys_and_their_deprecated_aliases():
+    env = ArmThrowEnv()
+    hc = ArmHandcrafted(env)
+    obs, _ = env.reset(seed=0)
+    while True:
+        obs, _, term, _, info = env.step(hc.predict(obs)[0])
+        if term:
+            break
+    assert info["range_m"] == info["landing_x"] == info["reward_distance"]
+    assert info["lateral_m"] == info["landing_y"] and info["flight_time_s"] == info["flight_time"] > 1.0
+
+
+@pytest.mark.parametrize("bad, match", [
+    (dict(torque_limits=(1.0,) * 6), "actuator='box'"),
+    (dict(actuator="box", torque_limits=(1.0, 2.0)), "torque_limits"),
+    (dict(shaping_gamma=0.0), "shaping_gamma"),
+    (dict(action_mode="joint"), "action_mode"),
+    (dict(residual_release_bias=1.0), "residual_release_bias"),
+    (dict(joint_ranges_deg=((0, 1),) * 5), "joint_ranges_deg"),
+    (dict(arm_model="floppy"), "arm_model"),
+    (dict(model="nope"), "model"),
+    (dict(fail_penalty=-1.0), "fail_penalty"),
+    (dict(n_substeps=0), "n_substeps"),
+])
+def test_bad_options_name_the_option(bad, match):
+    with pytest.raises(ValueError, match=match):
+        ArmThrowEnv(**bad)

@@ -13,14 +13,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from frisbee_gym.arm.actuators import (
-    N_ACT,
-    BoxSpec,
-    MuscleSpec,
-    activation_for_torque,
-    actuator_spec,
-    excitation_for_torque,
-)
+from frisbee_gym.arm.actuators import N_ACT, BoxSpec, MuscleSpec, activation_for_torque, excitation_for_torque
 from frisbee_gym.arm.control import ComputedTorque
 from frisbee_gym.arm.kinematics import acceleration_start, joint_profile, torso_state
 from frisbee_gym.arm.model import hand_state
@@ -40,20 +33,15 @@ from frisbee_gym.arm.step import (
     release_state,
 )
 from frisbee_gym.arm.variants import ArmModel, arm_setup
+from frisbee_gym.envs.arm_task import JOINT_RANGES_DEG, ActionSpec, ArmTask, RewardSpec, ShapingSpec  # noqa: F401
 from frisbee_gym.envs.frisbee_throw import FLIGHT_INTEGRATOR
 from frisbee_gym.envs.targets import TargetSpec
-from frisbee_gym.physics import Flyer, ReleaseOutcome
+from frisbee_gym.physics import AeroModel, Flyer, ReleaseOutcome
 
 DEG = math.pi / 180.0
-# Per-joint torque limits, N m: the thesis's peaks (Sec. 4.4.3: 34 horizontal adduction, 36 adduction,
-# -12 rotation, 1 wrist; elbow +12 at release) with headroom, and what the hand-crafted computed-torque
-# throw needs in this model (docs/arm.md): horizontal adduction, adduction, external rotation, elbow,
-# pronation, wrist.
-TORQUE_LIMITS = (80.0, 80.0, 30.0, 40.0, 10.0, 10.0)
-# Anatomical ranges (deg), in the thesis's angle conventions (Table 4-1): horizontal adduction,
-# adduction (90 = arm at the side; the Euler angles are singular there), external rotation, elbow
-# flexion (negative = hyperextension), pronation (thesis zero), wrist flexion.
-JOINT_RANGES_DEG = ((-60.0, 140.0), (-40.0, 80.0), (-60.0, 90.0), (0.0, 150.0), (0.0, 180.0), (-70.0, 80.0))
+#: the torque box's default limits, N m (:class:`frisbee_gym.arm.actuators.BoxSpec`): the thesis's peaks
+#: (Sec. 4.4.3) with headroom and what the hand-crafted throw needs in this model (docs/arm.md)
+TORQUE_LIMITS = BoxSpec.torque_limits
 OBS_NAMES = (
     [f"q{i}" for i in range(7, 13)]
     + [f"u{i}" for i in range(7, 13)]
@@ -77,7 +65,7 @@ _RELEASE_KEYS = tuple(f"release_{k}" for k in SUMMARY_FIELDS)
 
 
 class ArmThrowEnv(gym.Env):
-    """Throw a disc backhand with a seven-segment arm driven by joint torques.
+    """Throw a disc backhand with a seven-segment arm driven by muscle torque generators (or torques).
 
     The torso moves by a fixed, measured-like profile (Table 4-3 of the thesis); the agent drives the
     six arm joints (shoulder 3, elbow, forearm pronation, wrist) and chooses when to let the disc go.
@@ -85,23 +73,24 @@ class ArmThrowEnv(gym.Env):
     (t = -0.37 s, release of the measured throws at t = 0) until release.
 
     ## Action Space
-    ``Box(-1, 1, (7,), float32)``. With the default ``actuator="muscle"`` ``a[0:6]`` are the neural
-    excitations of the six DOFs' torque generators (:mod:`frisbee_gym.arm.actuators`: Hill torque/velocity
-    curves, first-order activation; ``a > 0`` drives the positive direction's generator); with
-    ``actuator="box"`` they are joint torques as fractions of ``torque_limits``
-    (default 80, 80, 30, 40, 10, 10 N m): shoulder horizontal adduction (about the humerus z axis),
-    adduction (y), external rotation (x), elbow flexion, pronation, wrist flexion (App. C's HMAG3, HMAG2,
-    HMAG1, EMAG3, EMAG1, WMAG3), held for one control step. ``a[6] > 0`` releases the disc at the start
-    of the step (its torques are then unused). Out-of-range actions are clipped to [-1, 1].
-    ``action_mode="residual"``: the torques are the hand-crafted computed-torque law's
-    (:class:`frisbee_gym.arm.control.ComputedTorque`, tracking the measured throw) plus
-    ``residual_fraction * a[0:6]`` of the limits, clipped to the limits, and the release is a residual
-    too: the disc goes when ``a[6] + b > 0``, ``b = -residual_release_bias`` before t = 0 and ``+b`` from
-    t = 0 (the hand-crafted release), so ``a = 0`` is the hand-crafted throw and releasing earlier or later
-    takes ``|a[6]| > residual_release_bias`` (default 0.9).
+    ``Box(-1, 1, (7,), float32)``; out-of-range actions are clipped to [-1, 1], NaN reads as 0.
+    With ``actuator="muscle"`` ``a[0:6]`` are the neural excitations of the six DOFs' torque generators
+    (:mod:`frisbee_gym.arm.actuators`: Hill torque/velocity curves with an eccentric branch, first-order
+    activation; ``a > 0`` drives the positive direction's generator, ``a < 0`` the negative one's); with
+    ``actuator="box"`` they are joint torques as fractions of the box's ``torque_limits``, held for one
+    control step. The DOFs, in order: shoulder horizontal adduction (about the humerus z axis), adduction
+    (y), external rotation (x), elbow flexion, pronation, wrist flexion (App. C's HMAG3, HMAG2, HMAG1,
+    EMAG3, EMAG1, WMAG3). ``a[6] > 0`` releases the disc at the start of the step (its other entries are
+    then unused). ``action_mode="residual"``: ``a[0:6]`` is added, times ``residual_fraction``, to the
+    hand-crafted computed-torque law's action (:class:`frisbee_gym.arm.control.ComputedTorque` tracking
+    the measured throw: its torque fractions, or the excitations that give its torques), clipped; the
+    release is a residual too: the disc goes when ``a[6] + b > 0``, ``b = -residual_release_bias`` before
+    t = 0 and ``+residual_release_bias`` from t = 0 (the hand-crafted release), so ``a = 0`` is the
+    hand-crafted throw.
 
     ## Observation Space
-    ``Box(-high, high, (28,), float32)`` (29 with ``observe_potential``), values clipped into the box:
+    ``Box(float32)``, values clipped into the box: 28 entries, then the 12 activations with the muscle
+    actuator, then the potential with ``observe_potential``:
 
     | idx | observation | unit |
     |-----|-------------|------|
@@ -114,73 +103,84 @@ class ArmThrowEnv(gym.Env):
     | 22-24 | hand (= disc) angular velocity, N axes | rad/s |
     | 25 | disc spin, rate about the disc axis, positive clockwise from above | rad/s |
     | 26-27 | target x, y mapped to [-1, 1] on ``target_x_range``, ``target_y_range`` (target mode), else 0 | - |
-    | 28 | ``observe_potential`` only: Phi / 10 (the reward a release now would pay; 0 at reset) | m / 10 |
+    | 28-39 | muscle actuator only: activations of the positive (28-33) and negative (34-39) generators | 0-1 |
+    | last | ``observe_potential`` only: Phi / 10 (the reward a release now would pay; 0 at reset) | m / 10 |
 
     ## Rewards
     Per step: ``reward_effort = -effort_weight * dt * sum(a[0:6]^2)`` and
     ``reward_limits = -limit_weight * dt * sum(excess)``, excess = how far (rad) each joint is outside
-    ``JOINT_RANGES_DEG``. At release, ``reward="distance"``: ``reward_distance`` = downrange x of the
+    ``joint_ranges_deg``. At release, ``reward="distance"``: ``reward_distance`` = downrange x of the
     landing point (m, from below the release point, the flight core's convention); ``reward="target"``:
     ``reward_miss = -miss_weight * miss`` (horizontal distance of the landing point from the target, m)
     and ``reward_hit = hit_bonus`` when ``miss <= hit_radius``. On failure (no release by ``t_max``, elbow
-    hyperextension beyond ``hyperextension_deg``, or a joint beyond its range by more than
+    hyperextension beyond ``hyperextension_deg``, a joint beyond its range by more than
     ``range_tolerance_deg``, or, when ``release_alpha_range_deg`` is set, a release whose angle of attack
     lies outside it): ``reward_fail = -fail_penalty``. The ``reward_*`` parts in ``info`` sum to the reward
-    exactly; all are finite. ``info["hit"]`` (target mode) says whether the landing was within ``hit_radius``.
-    ``shaping=True`` adds potential-based shaping (Ng, Harada & Russell 1999):
+    exactly; all are finite. ``shaping=True`` adds potential-based shaping (Ng, Harada & Russell 1999):
     ``reward_shaping = shaping_gamma * Phi(s') - Phi(s)`` with ``Phi(s)`` = the reward a release from s
     would pay (landing x, or the miss and hit terms; ``-fail_penalty`` for a failing release: one flight
     per control step) and ``Phi = 0`` at the end of the episode and at the start state (t = t0: a
-    potential may be any function of the state, time included, and this one definition, the same with or
-    without ``observe_potential``, saves a flight per episode). The release step's shaping, ``-Phi(s)``,
+    potential may be any function of the state, time included). The release step's shaping, ``-Phi(s)``,
     cancels its own reward exactly, so with ``shaping_gamma = 1`` an episode's shaped return is its plain
-    return (``Phi(s_0) = 0``), and the optimal policies are unchanged (for an agent discounting with
-    gamma, set ``shaping_gamma = gamma``).
-    ``info["potential"]`` holds Phi of the state reached when shaping or ``observe_potential`` is on.
-    ``torque_rate_weight > 0`` (off by default) adds ``reward_torque_rate = -torque_rate_weight *
-    sum_i |f_i - f_i'|`` per control step, f the six applied torque fractions (torque / limit, after the
-    residual law in residual mode) and f' the previous control step's (0 at the first step): a penalty on
-    the torques' total variation, against the step-to-step switching a deterministic SAC policy learns.
+    return and the optimal policies are unchanged (for an agent discounting with gamma, set
+    ``shaping_gamma = gamma``). ``torque_rate_weight > 0`` adds ``reward_torque_rate = -torque_rate_weight
+    * sum_i |f_i - f_i'|`` per control step, f the six applied actions (after the residual law) and f' the
+    previous control step's (0 at the first step).
 
     ## Starting State
     The torso profile is fixed. The joint angles and rates start at the hand-crafted reference throw's
     values at ``t0`` (the measured keypoints, :func:`frisbee_gym.arm.kinematics.joint_profile`) plus
     uniform noise of +-``start_noise_deg`` deg and +-``start_rate_noise`` rad/s, drawn from the env's
-    ``np_random``. In target mode the target is drawn uniformly from ``target_x_range`` x ``target_y_range``.
+    ``np_random``; the activations at those that hold the hand-crafted law's torques at the reference start
+    state. In target mode the target is drawn uniformly from ``target_x_range`` x ``target_y_range``.
 
     ## Episode End
-    Terminated at release (the disc is flown to landing, ``info`` has the release and the flight) or on
-    a failure (above). ``t_max`` (default 0.15 s after the measured release) bounds the episode to
-    ``(t_max - t0) / dt`` steps (104 with the defaults); there is no truncation.
+    Terminated at release (the disc is flown to landing) or on a failure (above). ``t_max`` bounds the
+    episode to ``(t_max - t0) / dt`` steps; there is no truncation.
+
+    ## Info
+    Every step: the ``reward_*`` parts, ``t``, ``work`` (joint work so far, J), ``joint_power`` (W, at the
+    step's end), ``potential`` (with shaping or the observed potential), ``failure`` (a reason) on failure.
+    At release: ``released``, ``release_t``, ``release_*`` (speed, spin, pitch, roll, aoa, alpha, height,
+    direction, wobble, kinetic energies: :class:`frisbee_gym.arm.release.ReleaseSummary`), the landing
+    ``range_m``, ``lateral_m`` (m) and ``flight_time_s`` (s), and in target mode ``target_x``, ``target_y``,
+    ``miss_distance``, ``hit``. ``landing_x``, ``landing_y`` and ``flight_time`` are deprecated aliases of
+    the landing keys, kept for one release.
 
     ## Arguments
-    ``gym.make("frisbee_gym:ArmThrow-v0", render_mode=None, dt=0.005, n_substeps=1,
-    torque_limits=TORQUE_LIMITS, joint_ranges_deg=JOINT_RANGES_DEG, t_max=0.15, start_noise_deg=2.0,
-    start_rate_noise=0.05, effort_weight=1.0, limit_weight=50.0, fail_penalty=10.0,
-    hyperextension_deg=5.0, range_tolerance_deg=20.0, reward="distance", target_x_range=(15, 45),
-    target_y_range=(-8, 8), miss_weight=1.0, hit_radius=2.0, hit_bonus=10.0, model="potts-crowther",
-    flight_t_end=15.0, release_alpha_range_deg=None, arm_model="measured-release", shaping=False,
-    shaping_gamma=1.0, observe_potential=False, action_mode="torque", residual_fraction=0.25,
-    residual_release_bias=0.9, torque_rate_weight=0.0)``.
-    ``release_alpha_range_deg`` = (low, high), e.g. (-10, 30), the P&C tables' measured range: a release
-    outside it fails instead of flying. Off by default; raw-torque agents trained without it release at
-    -27 to -63 deg, where the tables are held at their end values (CD = 0.15 below -10 deg), see docs/arm.md.
-    ``arm_model``: a name in :data:`frisbee_gym.arm.variants.ARM_MODELS` or an
-    :class:`~frisbee_gym.arm.variants.ArmModel`: where the disc sits in the hand, the trunk's translation
-    (direction, speed, IJ height) and the disc pivoting out of the fingers at release. The default,
-    ``"measured-release"``, reproduces the thesis's measured release speed and spin from Table 4-3's
-    joint motion; ``"rigid-grip"`` is the first model (docs/arm.md). Each model's grip tilt and stance are
-    calibrated so that the measured release flies downrange, level, at alpha 7.5 deg.
+    Keyword arguments; their defaults are those of :class:`frisbee_gym.envs.arm_task.ArmTask` and its specs
+    (validated there):
 
-    The arm is integrated with classical RK4, ``n_substeps`` steps per control step of ``dt`` (default one
-    5 ms step: the hand-crafted throw's release speed, spin and distance agree with 8 substeps to 3e-7).
+    * ``render_mode``: None or ``"rgb_array"`` (the arm and the disc now).
+    * ``dt``: control step, s (at most 5 ms). ``n_substeps``: RK4 steps per control step.
+    * ``t_max``: the latest release, s after the measured one.
+    * ``joint_ranges_deg``: six (low, high) anatomical ranges, thesis conventions (Table 4-1).
+    * ``start_noise_deg``, ``start_rate_noise``: the start state's uniform noise (deg, rad/s).
+    * ``hyperextension_deg``, ``range_tolerance_deg``: elbow hyperextension and range excess that end the
+      episode (deg).
+    * ``reward``: ``"distance"`` or ``"target"``; ``target_x_range``, ``target_y_range``, ``miss_weight``,
+      ``hit_radius``, ``hit_bonus``: the target task (:class:`frisbee_gym.envs.targets.TargetSpec`).
+    * ``effort_weight``, ``limit_weight``, ``fail_penalty``, ``torque_rate_weight``: the reward's weights.
+    * ``release_alpha_range_deg``: None or (low, high): a release with an angle of attack outside it fails.
+    * ``model``: the flight core's aerodynamic model (a name in ``frisbee_gym.physics.MODEL_NAMES`` or an
+      ``AeroModel``); ``flight_t_end``: the longest flight simulated, s.
+    * ``arm_model``: a name in :data:`frisbee_gym.arm.variants.ARM_MODELS` or an
+      :class:`~frisbee_gym.arm.variants.ArmModel`: where the disc sits in the hand, the trunk's translation
+      and the disc pivoting out of the fingers; ``"measured-release"`` reproduces the thesis's measured
+      release speed and spin from Table 4-3's motion, ``"rigid-grip"`` is the first model (docs/arm.md).
+    * ``shaping``, ``shaping_gamma``, ``observe_potential``: potential-based shaping (Rewards).
+    * ``actuator``: ``"muscle"`` (the generators of :class:`frisbee_gym.arm.actuators.MuscleSpec`), ``"box"``
+      (the first actuator, :class:`~frisbee_gym.arm.actuators.BoxSpec`) or either spec.
+    * ``torque_limits``: the box's six limits, N m (``actuator="box"`` only).
+    * ``action_mode``: ``"torque"`` (the action drives the actuator) or ``"residual"``;
+      ``residual_fraction``, ``residual_release_bias``: the residual mode's scale and release bias.
 
     ## Version History
-    * v0: initial version. Since the measured-release model the default ``arm_model`` is ``"measured-release"`` (the
-      ``torso_speed``, ``ij_height`` and ``stance_deg`` arguments moved into :class:`ArmModel`; the first
-      model is ``arm_model="rigid-grip"``), with target scaling on the configured ranges, ``info["hit"]``,
-      shaping, the observed potential, the residual action mode and the (off by default)
-      ``torque_rate_weight`` added.
+    * v0: initial version. Since then: the measured-release arm model is the default (``"rigid-grip"`` is the
+      first); target scaling on the configured ranges, ``info["hit"]``, shaping, the observed potential, the
+      residual action mode and ``torque_rate_weight`` were added; the muscle torque generators became the
+      default actuator (``actuator="box"`` is the first one) and the landing's info keys became
+      ``range_m``, ``lateral_m``, ``flight_time_s``.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
@@ -188,118 +188,91 @@ class ArmThrowEnv(gym.Env):
     def __init__(
         self,
         render_mode: str | None = None,
-        dt: float = 0.005,
-        n_substeps: int = 1,
-        torque_limits: tuple[float, ...] = TORQUE_LIMITS,
-        joint_ranges_deg: tuple[tuple[float, float], ...] = JOINT_RANGES_DEG,
-        t_max: float = 0.15,
-        start_noise_deg: float = 2.0,
-        start_rate_noise: float = 0.05,
-        effort_weight: float = 1.0,
-        limit_weight: float = 50.0,
-        fail_penalty: float = 10.0,
-        hyperextension_deg: float = 5.0,
-        range_tolerance_deg: float = 20.0,
-        reward: str = "distance",
+        *,
+        dt: float = ArmTask.dt,
+        n_substeps: int = ArmTask.n_substeps,
+        t_max: float = ArmTask.t_max,
+        joint_ranges_deg: tuple[tuple[float, float], ...] = ArmTask.joint_ranges_deg,
+        start_noise_deg: float = ArmTask.start_noise_deg,
+        start_rate_noise: float = ArmTask.start_rate_noise,
+        hyperextension_deg: float = ArmTask.hyperextension_deg,
+        range_tolerance_deg: float = ArmTask.range_tolerance_deg,
+        reward: str = RewardSpec.mode,
         target_x_range: tuple[float, float] = TargetSpec.x_range,
         target_y_range: tuple[float, float] = TargetSpec.y_range,
         miss_weight: float = TargetSpec.miss_weight,
         hit_radius: float = TargetSpec.hit_radius,
         hit_bonus: float = TargetSpec.hit_bonus,
-        model: str = "potts-crowther",
-        flight_t_end: float = 15.0,
-        release_alpha_range_deg: tuple[float, float] | None = None,
-        arm_model: str | ArmModel = "measured-release",
-        shaping: bool = False,
-        shaping_gamma: float = 1.0,
-        observe_potential: bool = False,
-        action_mode: str = "torque",
-        residual_fraction: float = 0.25,
-        residual_release_bias: float = 0.9,
-        torque_rate_weight: float = 0.0,
+        effort_weight: float = RewardSpec.effort_weight,
+        limit_weight: float = RewardSpec.limit_weight,
+        fail_penalty: float = RewardSpec.fail_penalty,
+        torque_rate_weight: float = RewardSpec.torque_rate_weight,
+        release_alpha_range_deg: tuple[float, float] | None = RewardSpec.release_alpha_range_deg,
+        model: str | AeroModel = ArmTask.model,
+        flight_t_end: float = ArmTask.flight_t_end,
+        arm_model: str | ArmModel = ArmTask.arm_model,
+        shaping: bool = ShapingSpec.enabled,
+        shaping_gamma: float = ShapingSpec.gamma,
+        observe_potential: bool = ShapingSpec.observe_potential,
         actuator: str | MuscleSpec | BoxSpec = "muscle",
+        torque_limits: tuple[float, ...] | None = None,
+        action_mode: str = ActionSpec.mode,
+        residual_fraction: float = ActionSpec.residual_fraction,
+        residual_release_bias: float = ActionSpec.residual_release_bias,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        if reward not in ("distance", "target"):
-            raise ValueError(f"reward must be 'distance' or 'target', got {reward!r}")
-        if action_mode not in ("torque", "residual"):
-            raise ValueError(f"action_mode must be 'torque' or 'residual', got {action_mode!r}")
-        if not (math.isfinite(float(shaping_gamma)) and 0.0 < float(shaping_gamma) <= 1.0):
-            raise ValueError(f"shaping_gamma must lie in (0, 1], got {shaping_gamma!r}")
-        if not (math.isfinite(float(residual_fraction)) and 0.0 < float(residual_fraction) <= 2.0):
-            raise ValueError(f"residual_fraction must lie in (0, 2], got {residual_fraction!r}")
-        if not (math.isfinite(float(residual_release_bias)) and 0.0 <= float(residual_release_bias) < 1.0):
-            raise ValueError(f"residual_release_bias must lie in [0, 1), got {residual_release_bias!r}")
-        if not (0 < dt <= 0.005):
-            raise ValueError(f"dt must be in (0, 0.005] s (control step <= 5 ms), got {dt!r}")
-        if int(n_substeps) < 1:
-            raise ValueError(f"n_substeps must be >= 1, got {n_substeps!r}")
-        lim = np.asarray(torque_limits, dtype=float)
-        if lim.shape != (6,) or not np.all(np.isfinite(lim)) or np.any(lim <= 0):
-            raise ValueError(f"torque_limits must be 6 finite positive numbers, got {torque_limits!r}")
-        rng = np.asarray(joint_ranges_deg, dtype=float)
-        if rng.shape != (6, 2) or not np.all(np.isfinite(rng)) or np.any(rng[:, 0] >= rng[:, 1]):
-            raise ValueError(f"joint_ranges_deg must be 6 (low, high) pairs, got {joint_ranges_deg!r}")
-        for name, v in (("t_max", t_max), ("start_noise_deg", start_noise_deg),
-                        ("start_rate_noise", start_rate_noise), ("effort_weight", effort_weight),
-                        ("limit_weight", limit_weight), ("fail_penalty", fail_penalty),
-                        ("hyperextension_deg", hyperextension_deg),
-                        ("range_tolerance_deg", range_tolerance_deg), ("miss_weight", miss_weight),
-                        ("hit_radius", hit_radius), ("hit_bonus", hit_bonus), ("flight_t_end", flight_t_end),
-                        ("torque_rate_weight", torque_rate_weight)):
-            if not math.isfinite(float(v)) or float(v) < 0:
-                raise ValueError(f"{name} must be finite and >= 0, got {v!r}")
         self.render_mode = render_mode
-        self.dt = float(dt)
-        self.n_substeps = int(n_substeps)
-        self.actuator = BoxSpec(tuple(lim)) if actuator == "box" else actuator_spec(actuator)
-        self.muscle = isinstance(self.actuator, MuscleSpec)
-        self.torque_limits = np.asarray(self.actuator.torque_limits) if not self.muscle else None
-        self.joint_ranges = rng * DEG
-        self.reward_mode = reward
-        self._targets = TargetSpec(x_range=target_x_range, y_range=target_y_range, hit_radius=hit_radius,
-                                   hit_bonus=hit_bonus, miss_weight=miss_weight)
-        self.target_x_range = self._targets.x_range
-        self.target_y_range = self._targets.y_range
-        self.shaping = bool(shaping)
-        self.shaping_gamma = float(shaping_gamma)
-        self.observe_potential = bool(observe_potential)
-        self.action_mode = action_mode
-        self.residual_fraction = float(residual_fraction)
-        self.residual_release_bias = float(residual_release_bias)
-        self.miss_weight = float(miss_weight)
-        self.hit_radius = float(hit_radius)
-        self.hit_bonus = float(hit_bonus)
-        self.effort_weight = float(effort_weight)
-        self.torque_rate_weight = float(torque_rate_weight)
-        self.limit_weight = float(limit_weight)
-        self.fail_penalty = float(fail_penalty)
-        self.hyperextension = float(hyperextension_deg) * DEG
-        self.range_tolerance = float(range_tolerance_deg) * DEG
-        self.start_noise = float(start_noise_deg) * DEG
-        self.start_rate_noise = float(start_rate_noise)
-        self.model = model
-        if not isinstance(arm_model, (str, ArmModel)):
-            raise ValueError(f"arm_model must be a name in ARM_MODELS or an ArmModel, got {arm_model!r}")
-        self.setup = arm_setup(arm_model)
+        self.task = ArmTask.from_kwargs(
+            dt=dt, n_substeps=n_substeps, t_max=t_max, joint_ranges_deg=joint_ranges_deg,
+            start_noise_deg=start_noise_deg, start_rate_noise=start_rate_noise,
+            hyperextension_deg=hyperextension_deg, range_tolerance_deg=range_tolerance_deg, reward=reward,
+            target_x_range=target_x_range, target_y_range=target_y_range, miss_weight=miss_weight,
+            hit_radius=hit_radius, hit_bonus=hit_bonus, effort_weight=effort_weight, limit_weight=limit_weight,
+            fail_penalty=fail_penalty, torque_rate_weight=torque_rate_weight,
+            release_alpha_range_deg=release_alpha_range_deg, model=model, flight_t_end=flight_t_end,
+            arm_model=arm_model, shaping=shaping, shaping_gamma=shaping_gamma, observe_potential=observe_potential,
+            actuator=actuator, torque_limits=torque_limits, action_mode=action_mode,
+            residual_fraction=residual_fraction, residual_release_bias=residual_release_bias,
+        )
+        self._build(self.task)
+
+    def _build(self, task: ArmTask) -> None:
+        """The env's working state from its task (the values are checked there)."""
+        rew, act = task.reward, task.action
+        self.dt, self.n_substeps = task.dt, task.n_substeps
+        self.actuator = act.actuator
+        self.muscle = act.muscle
+        self.torque_limits = None if self.muscle else np.asarray(self.actuator.torque_limits)
+        self.joint_ranges = np.asarray(task.joint_ranges_deg) * DEG
+        self.reward_mode = rew.mode
+        self._targets = rew.targets
+        self.target_x_range, self.target_y_range = self._targets.x_range, self._targets.y_range
+        self.shaping, self.shaping_gamma = task.shaping.enabled, task.shaping.gamma
+        self.observe_potential = task.shaping.observe_potential
+        self.action_mode = act.mode
+        self.residual_fraction, self.residual_release_bias = act.residual_fraction, act.residual_release_bias
+        self.miss_weight, self.hit_radius, self.hit_bonus = (self._targets.miss_weight, self._targets.hit_radius,
+                                                             self._targets.hit_bonus)
+        self.effort_weight, self.torque_rate_weight = rew.effort_weight, rew.torque_rate_weight
+        self.limit_weight, self.fail_penalty = rew.limit_weight, rew.fail_penalty
+        self.hyperextension = task.hyperextension_deg * DEG
+        self.range_tolerance = task.range_tolerance_deg * DEG
+        self.start_noise = task.start_noise_deg * DEG
+        self.start_rate_noise = task.start_rate_noise
+        self.model = task.model
+        self.setup = arm_setup(task.arm_model)
         self.stance_deg = self.setup.stance_deg
         self._dp = self.setup.dp
         self._r_gc = np.ascontiguousarray(self.setup.r_gc)
         self._brake = float(self.setup.model.pivot_brake)
-        self.flight_t_end = float(flight_t_end)
-        self.release_alpha_range = None
-        if release_alpha_range_deg is not None:
-            ar = np.asarray(release_alpha_range_deg, dtype=float)
-            if ar.shape != (2,) or not np.all(np.isfinite(ar)) or ar[0] >= ar[1]:
-                raise ValueError(f"release_alpha_range_deg must be None or (low, high) in deg, got "
-                                 f"{release_alpha_range_deg!r}")
-            self.release_alpha_range = (float(ar[0]), float(ar[1]))
+        self.flight_t_end = task.flight_t_end
+        self.release_alpha_range = rew.release_alpha_range_deg
         self.torso = self.setup.torso
         self.reference = joint_profile()
         t_a = acceleration_start()
         self.t0 = -math.floor(-t_a / self.dt + 1e-9) * self.dt  # first grid time >= t_a, t = 0 on the grid
-        self.t_max = float(t_max)
+        self.t_max = task.t_max
         self.max_steps = int(round((self.t_max - self.t0) / self.dt))
         self.action_space = spaces.Box(-1.0, 1.0, (7,), np.float32)
         high = np.concatenate([_OBS_HIGH, np.ones(N_ACT * self.muscle), [_POTENTIAL_HIGH] * self.observe_potential])
@@ -315,7 +288,7 @@ class ArmThrowEnv(gym.Env):
         self._grip = np.ascontiguousarray(self.setup.grip, dtype=float)
         self._grip_normal = self._grip[:, 2].copy()
         self._stance_cs = (math.cos(math.radians(self.stance_deg)), math.sin(math.radians(self.stance_deg)))
-        self._flight = Flyer(model=model, t_end=self.flight_t_end, **FLIGHT_INTEGRATOR)
+        self._flight = Flyer(model=task.model, t_end=self.flight_t_end, **FLIGHT_INTEGRATOR)
         self._y13 = np.empty(13)
         self._summ = np.empty(N_SUMMARY)
         ref0 = self.reference(self.t0)
@@ -541,6 +514,8 @@ class ArmThrowEnv(gym.Env):
         else:
             for k, x in zip(_RELEASE_KEYS, self._summ.tolist(), strict=True):
                 info[k] = x
+            info.update(range_m=land.landing_x, lateral_m=land.landing_y, flight_time_s=land.flight_time_s)
+            # deprecated aliases of the landing keys, kept for one release
             info.update(landing_x=land.landing_x, landing_y=land.landing_y, flight_time=land.flight_time_s)
             if self.reward_mode == "target":
                 sc = self._targets.score(land.landing_x, land.landing_y, self._target[0], self._target[1])
