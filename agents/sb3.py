@@ -4,8 +4,10 @@
 ``simulate_batch`` call per vector step; the adapter lives here, not in ``frisbee_gym.envs``, so that
 the envs never import SB3 or torch) and is evaluated on the native vector env: ``n`` evaluation
 episodes are one batched step of ``n`` sub-envs seeded ``seed, seed + 1, ...``, which equals ``n`` single
-envs reset with those seeds. Other envs (``ArmThrow-v0``) use SB3's ``make_vec_env`` and are evaluated
-episode by episode on single envs seeded the same way.
+envs reset with those seeds. ``ArmThrow-v0`` trains on its native batched env through
+:class:`ArmThrowSB3VecEnv` (one compiled call per vector step, the same episodes as single envs with the
+same seeds) and is evaluated episode by episode on single envs seeded the same way; other envs use SB3's
+``make_vec_env``.
 """
 
 from __future__ import annotations
@@ -20,11 +22,13 @@ from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
+from frisbee_gym.envs.arm_vector import ArmThrowVectorEnv
 from frisbee_gym.envs.frisbee_throw import ThrowTask
 from frisbee_gym.envs.vector import FrisbeeThrowVectorEnv
 from frisbee_gym.hyperparams import ZOO_ONLY_KEYS, zoo_hyperparams
 
 FRISBEE_ID = "FrisbeeThrow-v0"
+ARM_ID = "ArmThrow-v0"
 FALLBACK_N_ENVS = 8  # for an env with no tuned entry in frisbee_gym.hyperparams
 
 
@@ -131,6 +135,83 @@ class FrisbeeThrowSB3VecEnv(VecEnv):
         return [False for _ in self._get_indices(indices)]
 
 
+class ArmThrowSB3VecEnv(VecEnv):
+    """Stable-Baselines3 ``VecEnv`` over one native :class:`ArmThrowVectorEnv` (``SAME_STEP`` autoreset).
+
+    One compiled call steps all sub-envs (``frisbee_gym.envs.arm_vector``). SB3's contract: ``step_wait``
+    returns the next observation (a new episode's where one ended), ``dones``, and per-env info dicts;
+    a finished episode's dict has ``terminal_observation``, ``TimeLimit.truncated`` (False: episodes end by
+    release or failure), ``episode`` (``r``, ``l``, ``t``, as SB3's ``Monitor`` writes them) and the env's
+    own final info (its reward parts, the release and landing keys).
+
+    Args:
+        num_envs: number of sub-envs.
+        **kwargs: the ``ArmThrowEnv`` keyword arguments.
+    """
+
+    def __init__(self, num_envs: int = 1, **kwargs: Any) -> None:
+        self.venv = ArmThrowVectorEnv(num_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
+        super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
+        self._actions: np.ndarray | None = None
+        self._t0 = time.perf_counter()
+        self._ret = np.zeros(num_envs)
+        self._len = np.zeros(num_envs, dtype=np.int64)
+        self.render_mode = None
+
+    def reset(self) -> np.ndarray:
+        seeds = None if all(s is None for s in self._seeds) else list(self._seeds)
+        obs, _ = self.venv.reset(seed=seeds)
+        self._reset_seeds()
+        self._reset_options()
+        self._ret[:] = 0.0
+        self._len[:] = 0
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions)
+
+    def step_wait(self) -> VecEnvStepReturn:
+        if self._actions is None:
+            raise RuntimeError("step_wait() called without step_async()")
+        obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
+        self._actions = None
+        self._ret += rewards
+        self._len += 1
+        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
+        done = np.flatnonzero(terminated | truncated)
+        if done.size:
+            final = info["final_info"]
+            t = round(time.perf_counter() - self._t0, 6)
+            for i in done.tolist():
+                d = {k: v[i].item() for k, v in final.items() if not k.startswith("_") and final["_" + k][i]}
+                d["terminal_observation"] = info["final_obs"][i]
+                d["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+                d["episode"] = {"r": float(self._ret[i]), "l": int(self._len[i]), "t": t}
+                infos[i] = d
+            self._ret[done] = 0.0
+            self._len[done] = 0
+        return obs, rewards.astype(np.float32), terminated | truncated, infos
+
+    def close(self) -> None:
+        self.venv.close()
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        value = getattr(self.venv, attr_name)
+        return [value for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        setattr(self.venv, attr_name, value)
+
+    def env_method(
+        self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any
+    ) -> list[Any]:
+        method = getattr(self.venv, method_name)
+        return [method(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
+
+
 class TqdmCallback(BaseCallback):
     """A tqdm progress bar over the training timesteps (SB3's own bar needs ``rich``)."""
 
@@ -163,12 +244,18 @@ def is_frisbee(env_id: str) -> bool:
 
 
 def make_train_env(env_id: str, n_envs: int, seed: int, env_kwargs: dict[str, Any] | None = None) -> Any:
-    """An SB3 ``VecEnv``: the native batched adapter for FrisbeeThrow, ``make_vec_env`` otherwise."""
+    """An SB3 ``VecEnv``: the native batched adapters for FrisbeeThrow and ArmThrow, ``make_vec_env`` otherwise.
+
+    ``venv.seed(seed)`` seeds sub-env ``i`` with ``seed + i``, as ``make_vec_env`` does."""
     import frisbee_gym  # noqa: F401  (registers the envs)
 
     env_kwargs = dict(env_kwargs or {})
     if is_frisbee(env_id):
         venv = FrisbeeThrowSB3VecEnv(n_envs, **env_kwargs)
+        venv.seed(seed)
+        return venv
+    if env_id.split(":")[-1] == ARM_ID:
+        venv = ArmThrowSB3VecEnv(n_envs, **env_kwargs)
         venv.seed(seed)
         return venv
     from stable_baselines3.common.env_util import make_vec_env

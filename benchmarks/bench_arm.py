@@ -1,6 +1,6 @@
 """ArmThrow-v0 speed against Gymnasium's Reacher-v5, both measured in this run, on this machine.
 
-    python benchmarks/bench_arm.py [--steps 20000]
+    python benchmarks/bench_arm.py [--steps 20000] [--num-envs 256] [--actuator muscle|box]
 
 Prints env steps/s of
 * Reacher-v5 (MuJoCo, the anchor), random actions, resets included;
@@ -10,6 +10,8 @@ Prints env steps/s of
   half the steps release, so most steps are a reset, a release and a flight);
 * the same with potential-based shaping on (``shaping=True``: one flight per control step) and
   with the potential observed too (one more flight per reset);
+* the native vector env (``gym.make_vec``, ``--num-envs`` sub-envs, one compiled call per step) under the
+  same uniform random actions, counted in env steps (sub-env steps);
 all interleaved in rounds (each round steps every env, so a drifting load hits all alike), and the
 ratios to the anchor, plus the cost of one evaluation of the arm's equations (mass matrix,
 forcing and the 6x6 solve) and of one 5 ms env step's integration.
@@ -23,6 +25,28 @@ import time
 import gymnasium as gym
 import numpy as np
 from tqdm import tqdm
+
+
+class _VecRunner:
+    """The native vector env (NEXT_STEP autoreset) under uniform random actions; env steps = N per call."""
+
+    def __init__(self, num_envs: int, rng) -> None:
+        from frisbee_gym.envs.arm_vector import ArmThrowVectorEnv
+
+        self.env = ArmThrowVectorEnv(num_envs)
+        self.n, self.rng, self.seconds, self.steps = num_envs, rng, 0.0, 0
+        self.env.reset(seed=0)
+
+    def run(self, n: int) -> float:
+        calls = max(1, n // self.n)
+        acts = self.rng.uniform(-1.0, 1.0, (calls, self.n, 7)).astype(np.float32)  # drawn before the clock
+        t0 = time.perf_counter()
+        for k in range(calls):
+            self.env.step(acts[k])
+        dt = time.perf_counter() - t0
+        self.seconds += dt
+        self.steps += calls * self.n
+        return calls * self.n / dt
 
 
 class _Runner:
@@ -49,6 +73,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=20000, help="steps per measure (in --rounds chunks)")
     ap.add_argument("--rounds", type=int, default=10, help="interleaved rounds (the load drifts)")
+    ap.add_argument("--num-envs", type=int, default=256, help="sub-envs of the native vector env (default 256)")
+    ap.add_argument("--actuator", default="muscle", choices=("muscle", "box"), help="ArmThrow-v0's actuator")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
 
@@ -56,7 +82,8 @@ def main() -> None:
     from frisbee_gym.arm import _generated_arm as gen
     from frisbee_gym.arm import model as m
 
-    arm = gym.make("ArmThrow-v0").unwrapped
+    kw = {"actuator": args.actuator}
+    arm = gym.make("ArmThrow-v0", **kw).unwrapped
     reacher = gym.make("Reacher-v5").unwrapped
     ra = reacher.action_space
 
@@ -76,14 +103,15 @@ def main() -> None:
     runners = {
         "Reacher-v5 (anchor)": _Runner(reacher, lambda: rng.uniform(ra.low, ra.high).astype(np.float32)),
         "ArmThrow-v0 control steps": _Runner(arm, no_release),
-        "ArmThrow-v0 whole episodes": _Runner(gym.make("ArmThrow-v0").unwrapped, release_at_zero),
-        "ArmThrow-v0 uniform random": _Runner(gym.make("ArmThrow-v0").unwrapped, uniform),
-        "  same, shaping": _Runner(gym.make("ArmThrow-v0", shaping=True).unwrapped, uniform),
-        "  same, shaping + potential": _Runner(gym.make("ArmThrow-v0", shaping=True, observe_potential=True).unwrapped,
-                                               uniform),
+        "ArmThrow-v0 whole episodes": _Runner(gym.make("ArmThrow-v0", **kw).unwrapped, release_at_zero),
+        "ArmThrow-v0 uniform random": _Runner(gym.make("ArmThrow-v0", **kw).unwrapped, uniform),
+        "  same, shaping": _Runner(gym.make("ArmThrow-v0", shaping=True, **kw).unwrapped, uniform),
+        "  same, shaping + potential": _Runner(gym.make("ArmThrow-v0", shaping=True, observe_potential=True,
+                                                        **kw).unwrapped, uniform),
+        f"  vector env, N = {args.num_envs}": _VecRunner(args.num_envs, rng),
     }
     for r in runners.values():  # warm up (numba loads its cache or compiles); not timed
-        r.run(200)
+        r.run(200 if not isinstance(r, _VecRunner) else 2 * r.n)
         r.seconds = 0.0
         r.steps = 0
     chunk = max(1, args.steps // args.rounds)
@@ -93,7 +121,8 @@ def main() -> None:
             per_round[k].append(r.run(chunk))
     anchor = runners["Reacher-v5 (anchor)"]
     r_rate = anchor.steps / anchor.seconds
-    print(f"{args.rounds} interleaved rounds of {chunk} steps each; ratio = total rate / anchor's total rate "
+    print(f"actuator {args.actuator}; {args.rounds} interleaved rounds of {chunk} steps each (the vector env: "
+          f"{max(1, chunk // args.num_envs)} calls of {args.num_envs}); ratio = total rate / anchor's total rate "
           f"(per-round ratio range in brackets)")
     for k, r in runners.items():
         rate = r.steps / r.seconds

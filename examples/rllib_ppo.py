@@ -18,8 +18,8 @@ How the envs are vectorized: RLlib builds each env runner's envs with ``gym.make
 ``FrisbeeThrow-v0`` this script asks for ``vectorization_mode="vector_entry_point"``, so an env runner
 with ``--num-envs-per-env-runner N`` gets the native batched env (all N throws in one ``simulate_batch``
 call) instead of RLlib's default, a ``SyncVectorEnv`` of N single envs; the native env runs with
-``autoreset_mode="next_step"``, the autoreset RLlib's env runner expects. ``ArmThrow-v0`` has no native
-batch and uses the ``SyncVectorEnv``.
+``autoreset_mode="next_step"``, the autoreset RLlib's env runner expects. ``ArmThrow-v0`` likewise gets
+its native batched env (all N sub-envs' control steps in one compiled call).
 """
 
 from __future__ import annotations
@@ -50,7 +50,8 @@ def env_settings(env_id: str, env_kwargs: dict[str, Any] | None = None) -> tuple
         env_config.setdefault("autoreset_mode", "next_step")
         return f"frisbee_gym:{FRISBEE}", env_config, "vector_entry_point"
     if env_id == ARM:
-        return f"frisbee_gym:{ARM}", env_config, "sync"
+        env_config.setdefault("autoreset_mode", "next_step")
+        return f"frisbee_gym:{ARM}", env_config, "vector_entry_point"
     raise ValueError(f"env must be {FRISBEE!r} or {ARM!r}, got {env_id!r}")
 
 

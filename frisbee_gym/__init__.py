@@ -26,6 +26,7 @@ def _register() -> None:
         dict(
             id="ArmThrow-v0",
             entry_point="frisbee_gym.envs.arm_throw:ArmThrowEnv",
+            vector_entry_point="frisbee_gym.envs.arm_vector:ArmThrowVectorEnv",
         ),
     ]
     # ``gym.make("frisbee_gym:FrisbeeThrow-v0")`` imports this module, then looks the bare id up.

@@ -134,6 +134,24 @@ def test_rllib_env_runners_get_the_native_batched_env(local_ray):
     assert steps >= 128 and calls * 16 == steps  # every call flies all 16 sub-envs' throws
 
 
+def test_rllib_arm_env_runner_gets_the_native_batched_env(local_ray):
+    import rllib_ppo
+
+    def _probe_runner(runner):
+        episodes = runner.sample(num_timesteps=64, random_actions=True)
+        return type(runner.env.unwrapped).__name__, runner.num_envs, sum(len(e) for e in episodes)
+
+    algo = rllib_ppo.build_config("ArmThrow-v0", num_env_runners=1, num_envs_per_env_runner=8,
+                                  train_batch_size=256).build_algo()
+    try:
+        (name, num_envs, steps), = algo.env_runner_group.foreach_env_runner(_probe_runner, local_env_runner=False)
+        result = algo.train()  # one PPO iteration on it
+    finally:
+        algo.stop()
+    assert name == "ArmThrowVectorEnv" and num_envs == 8 and steps >= 64
+    assert result["env_runners"]["num_env_steps_sampled"] > 0
+
+
 def test_ray_sweep_equals_one_batch(local_ray):
     import ray_sweep
 

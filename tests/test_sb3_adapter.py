@@ -43,3 +43,43 @@ def test_ppo_learns_a_few_hundred_steps_on_the_adapter():
     model.learn(total_timesteps=256)
     action, _ = model.predict(venv.reset(), deterministic=True)
     assert action.shape == (16, 5) and np.all(np.isfinite(action))
+
+
+def test_arm_adapter_gives_the_native_vector_envs_episodes():
+    from agents.sb3 import ArmThrowSB3VecEnv, make_train_env
+    from frisbee_gym.envs.arm_vector import ArmThrowVectorEnv
+
+    venv = make_train_env("ArmThrow-v0", 3, seed=5)
+    assert isinstance(venv, ArmThrowSB3VecEnv)
+    ref = ArmThrowVectorEnv(3, autoreset_mode="same_step")
+    assert np.array_equal(venv.reset(), ref.reset(seed=5)[0])
+    rng = np.random.default_rng(0)
+    episodes = 0
+    ret = np.zeros(3)
+    for _ in range(40):
+        a = rng.uniform(-1, 1, (3, 7)).astype(np.float32)
+        a[:, 6] = rng.uniform(-1, 0.2, 3)
+        venv.step_async(a)
+        obs, r, dones, infos = venv.step_wait()
+        o2, r2, t2, _, i2 = ref.step(a)
+        assert np.array_equal(obs, o2) and np.array_equal(r, r2.astype(np.float32)) and np.array_equal(dones, t2)
+        ret += r2
+        for i in np.flatnonzero(dones):
+            assert np.array_equal(infos[i]["terminal_observation"], i2["final_obs"][i])
+            assert infos[i]["episode"]["r"] == pytest.approx(ret[i], abs=1e-9)
+            ret[i] = 0.0
+            episodes += 1
+    assert episodes >= 3
+
+
+def test_ppo_and_sac_learn_a_few_hundred_steps_on_the_arm_adapter():
+    from stable_baselines3 import PPO, SAC
+
+    from agents.sb3 import make_train_env
+
+    venv = make_train_env("ArmThrow-v0", 8, seed=0)
+    for model in (PPO("MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=1, seed=0, device="cpu"),
+                  SAC("MlpPolicy", venv, learning_starts=64, batch_size=64, seed=0, device="cpu")):
+        model.learn(total_timesteps=512)
+        action, _ = model.predict(venv.reset(), deterministic=True)
+        assert action.shape == (8, 7) and np.all(np.isfinite(action))

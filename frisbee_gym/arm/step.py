@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from frisbee_gym.arm import _generated_arm as gen
 from frisbee_gym.arm.actuators import (
@@ -235,3 +235,45 @@ def release_state(y, t, dp, px, pc, pn, grip, cs, ss, disc_mass, Ia, Id, r_gc, b
     w = np.empty(3)
     gen.eval_kin(y[0:6], y[6:12], tor, dp, pos, v, R, w)
     return disc_release(pos[9], v, R, w, grip, cs, ss, disc_mass, Ia, Id, r_gc, brake, y13, summ)
+
+
+def _control_steps(idx, A, Y, ACT, T, T_new, n_sub, PAR, dp, px, pc, pn, OUT, R_EFF, R_LIM, CODE, POWER):
+    """:func:`control_step` for the sub-envs ``idx`` of a batch (:func:`control_steps` runs them in turn,
+    :func:`control_steps_parallel` spreads them over the cores with numba's prange).
+
+    Row ``i`` of ``A`` (N, 7), ``Y`` (N, 13), ``ACT`` (N, 12), ``T``, ``T_new`` (N,), ``PAR`` (N, N_PAR)
+    and ``OUT`` (N, obs) is sub-env ``i``'s; each row is the single env's call with those arguments, so the
+    numbers are the single env's. The returns go into ``R_EFF``, ``R_LIM``, ``CODE``, ``POWER`` (N,).
+    """
+    for k in prange(idx.shape[0]):
+        i = idx[k]
+        r_e, r_l, c, p = control_step(A[i], Y[i], ACT[i], T[i], T_new[i], n_sub, PAR[i], dp, px, pc, pn, OUT[i])
+        R_EFF[i] = r_e
+        R_LIM[i] = r_l
+        CODE[i] = c
+        POWER[i] = p
+    return None
+
+
+@njit(cache=True, nogil=True)
+def observe_many(idx, Y, T, PAR, dp, px, pc, pn, OUT):
+    """:func:`observe` for the sub-envs ``idx`` of a batch (rows of ``Y``, ``T``, ``PAR``; into ``OUT``)."""
+    for k in range(idx.shape[0]):
+        i = idx[k]
+        observe(Y[i], T[i], PAR[i], dp, px, pc, pn, OUT[i, :N_OBS])
+    return None
+
+
+@njit(cache=True, nogil=True)
+def release_many(idx, Y, T, dp, px, pc, pn, grip, cs, ss, disc_mass, Ia, Id, r_gc, brake, Y13, SUMM, CODES):
+    """:func:`release_state` for the sub-envs ``idx`` (rows of ``Y``, ``T``): row k of ``Y13``, ``SUMM`` and
+    ``CODES`` is sub-env ``idx[k]``'s."""
+    for k in range(idx.shape[0]):
+        i = idx[k]
+        CODES[k] = release_state(Y[i], T[i], dp, px, pc, pn, grip, cs, ss, disc_mass, Ia, Id, r_gc, brake, Y13[k],
+                                 SUMM[k])
+    return None
+
+
+control_steps = njit(cache=True, nogil=True)(_control_steps)
+control_steps_parallel = njit(cache=True, nogil=True, parallel=True)(_control_steps)

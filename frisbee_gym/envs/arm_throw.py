@@ -435,10 +435,13 @@ class ArmThrowEnv(gym.Env):
         """The hand-crafted computed-torque law's action (6,) now: its torques as fractions of the box's
         limits (not clipped: the residual is added first), or with muscles the excitations whose step-mean
         torques they are (:func:`frisbee_gym.arm.actuators.excitation_for_torque`)."""
-        q, u = self._y[:6], self._y[6:12]
-        tau = self._law.torque(self._t, q, u)
+        return self.law_action_at(self._t, self._y[:6], self._y[6:12], self._actv)
+
+    def law_action_at(self, t: float, q: np.ndarray, u: np.ndarray, act: np.ndarray) -> np.ndarray:
+        """:meth:`law_action` at time ``t``, joint state (q, u) and activations ``act`` (12,)."""
+        tau = self._law.torque(t, q, u)
         if self.muscle:
-            return excitation_for_torque(self.actuator, tau, self._actv, q, u, self.dt)
+            return excitation_for_torque(self.actuator, tau, act, q, u, self.dt)
         return tau / self.torque_limits
 
     def _torque_rate_term(self, first: bool) -> float:
