@@ -171,6 +171,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=main.__doc__)
     ap.add_argument("plot", nargs="?", default=None)
     ap.add_argument("--arm-model", default="measured-release", choices=sorted(ARM_MODELS))
+    ap.add_argument("--oracle-generations", type=int, default=200,
+                    help="CMA-ES generations of the maximal throw printed after the table (0: none; 200 take "
+                         "about 1-3 minutes)")
     args = ap.parse_args()
     rep = report(arm_model=args.arm_model)
     if args.plot:
@@ -208,6 +211,12 @@ def main() -> None:
     p, t = rep["peak_hadd_power"]
     print(f"\npeak horizontal-adduction power {p:.0f} W at t = {t:+.3f} s (thesis: 312 W at -0.04 s, 115 W "
           f"at release); steps with a clipped torque: {rep['steps_clipped']}")
+    if args.oracle_generations > 0:
+        from agents.arm_oracle import maximal_throw, print_comparison
+
+        print()
+        print_comparison(maximal_throw(generations=args.oracle_generations,
+                                       env_kwargs={"arm_model": args.arm_model}))
 
 
 if __name__ == "__main__":
