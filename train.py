@@ -11,13 +11,14 @@ Examples::
     python train.py --algo sac --reward target --seed 1 --json
     python train.py --algo oracle --reward target --json
     python train.py --env ArmThrow-v0 --algo handcrafted
-    python train.py --env ArmThrow-v0 --algo ppo --seed 1   # the tuned default: residual action mode
-    python train.py --env ArmThrow-v0 --algo ppo --plain-env  # the env's own plain setting
+    python train.py --env ArmThrow-v0 --algo ppo --seed 1   # the tuned default: excitations + shaping
+    python train.py --env ArmThrow-v0 --algo sac --env-kwargs '{"action_mode": "residual"}'  # residual mode
+    python train.py --env ArmThrow-v0 --algo ppo --plain-env  # the env's own plain setting (no shaping)
 
 For ``ArmThrow-v0`` train.py trains and evaluates with the env keyword arguments of
-``frisbee_gym.hyperparams.TRAIN_ENV_KWARGS`` (the residual action mode around the hand-crafted throw;
-docs/arm.md), then ``--reward``, then ``--env-kwargs`` on top; ``--plain-env`` drops them (the env's own
-defaults: sparse reward, raw torques).
+``frisbee_gym.hyperparams.TRAIN_ENV_KWARGS`` (the env's own excitations with potential-based shaping, no
+residual, no guard; docs/arm.md), then ``--reward``, then ``--env-kwargs`` on top; ``--plain-env`` drops
+them (the env's own defaults: sparse reward, no shaping).
     python train.py --algo ppo --save runs/ppo_distance.zip --tensorboard-log runs/tb
 """
 

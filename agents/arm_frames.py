@@ -3,7 +3,7 @@
     python -m agents.arm_frames MODEL.zip OUT.png [--env-kwargs JSON] [--algo ppo|sac] [--seed 10000]
 
 The learned policy's env takes train.py's default keyword arguments for ArmThrow-v0
-(``frisbee_gym.hyperparams.TRAIN_ENV_KWARGS``, the residual action mode) with ``--env-kwargs`` on top,
+(``frisbee_gym.hyperparams.TRAIN_ENV_KWARGS``: excitations with shaping) with ``--env-kwargs`` on top,
 as ``train.py --env-kwargs`` does; ``--plain-env`` drops the defaults.
 
 Runs one seeded episode of each (the same seed) and draws the thrower with the env's own picture

@@ -1,4 +1,5 @@
-"""train.py's default path for ArmThrow-v0: the tuned env keyword arguments, one home, a seconds-long smoke run."""
+"""train.py's default path for ArmThrow-v0: the tuned env keyword arguments (excitations, shaping; no residual),
+one home, a seconds-long smoke run."""
 
 from __future__ import annotations
 
@@ -20,15 +21,16 @@ import train as train_script  # noqa: E402
 
 def test_train_defaults_for_the_arm_have_one_home_and_leave_the_env_plain():
     args = train_script.parse_args(["--env", "ArmThrow-v0"])
-    assert train_script.env_kwargs(args) == train_env_kwargs("ArmThrow-v0") == {"action_mode": "residual"}
+    tuned = {"shaping": True, "shaping_gamma": 0.995, "observe_potential": True}
+    assert train_script.env_kwargs(args) == train_env_kwargs("ArmThrow-v0") == tuned
     assert ArmThrowEnv().action_mode == "torque"  # the env's own default stays the plain setting
     plain = train_script.parse_args(["--env", "ArmThrow-v0", "--plain-env", "--reward", "target"])
     assert train_script.env_kwargs(plain) == {"reward": "target"}
-    over = train_script.parse_args(["--env", "ArmThrow-v0", "--env-kwargs", '{"action_mode": "torque"}'])
-    assert train_script.env_kwargs(over) == {"action_mode": "torque"}
+    over = train_script.parse_args(["--env", "ArmThrow-v0", "--env-kwargs", '{"action_mode": "residual"}'])
+    assert train_script.env_kwargs(over) == {**tuned, "action_mode": "residual"}
     assert train_env_kwargs("FrisbeeThrow-v0") == {}
-    train_env_kwargs("ArmThrow-v0")["action_mode"] = "torque"  # a copy: the table is not touched
-    assert TRAIN_ENV_KWARGS["ArmThrow-v0"]["action_mode"] == "residual"
+    train_env_kwargs("ArmThrow-v0")["shaping"] = False  # a copy: the table is not touched
+    assert TRAIN_ENV_KWARGS["ArmThrow-v0"]["shaping"] is True
 
 
 def _episode(env: ArmThrowEnv, seed: int) -> dict:
@@ -54,5 +56,5 @@ def test_train_script_arm_default_ppo_smoke():
     pytest.importorskip("stable_baselines3", reason="train.py needs the 'rl' extra")
     out = train_script.run(["--env", "ArmThrow-v0", "--algo", "ppo", "--timesteps", "64", "--n-envs", "1",
                             "--eval-episodes", "1", "--json", "--tensorboard-log", ""])
-    assert out["env_kwargs"] == {"action_mode": "residual"}
+    assert out["env_kwargs"] == train_env_kwargs("ArmThrow-v0")
     assert np.isfinite(out["mean_reward"]) and out["timesteps"] == 64

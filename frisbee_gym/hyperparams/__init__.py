@@ -27,10 +27,12 @@ from typing import Any
 ALGOS = ("ppo", "sac")
 ZOO_ONLY_KEYS = ("n_envs", "n_timesteps", "policy")
 #: train.py's default env keyword arguments per env id (read-only; copies from :func:`train_env_kwargs`).
-#: ArmThrow-v0: the residual action mode around the hand-crafted computed-torque throw, with the release
-#: as a residual too (docs/arm.md, "Agents": the means and why).
+#: ArmThrow-v0: the env's own setting (muscle excitations, no residual around the hand-crafted throw, no
+#: release guard) with potential-based shaping at PPO's discount and the potential observed (shaping leaves
+#: the optimal policies unchanged). The residual mode of the earlier runs is
+#: ``--env-kwargs '{"action_mode": "residual"}'`` (docs/arm.md, "Agents").
 TRAIN_ENV_KWARGS: Mapping[str, Mapping[str, Any]] = MappingProxyType(
-    {"ArmThrow-v0": MappingProxyType({"action_mode": "residual"})}
+    {"ArmThrow-v0": MappingProxyType({"shaping": True, "shaping_gamma": 0.995, "observe_potential": True})}
 )
 
 
