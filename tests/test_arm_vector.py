@@ -60,7 +60,7 @@ def test_vector_env_is_n_single_envs_bit_for_bit(kw):
 
 
 def test_make_vec_returns_the_native_env_and_same_step_autoreset():
-    venv = gym.make_vec("frisbee_gym:ArmThrow-v0", num_envs=3, vectorization_mode="vector_entry_point")
+    venv = gym.make_vec("frisbee_gym:ArmThrow-v0", num_envs=3)  # the default vectorization: the native env
     assert isinstance(venv.unwrapped, ArmThrowVectorEnv) and venv.num_envs == 3
     same = ArmThrowVectorEnv(3, autoreset_mode="same_step")
     ref = ArmThrowVectorEnv(3)
