@@ -99,7 +99,7 @@ def run_programs(venv: ArmThrowVectorEnv, programs: list[ThrowProgram]) -> tuple
                 a[i, 6] = -1.0
             else:
                 a[i, 6] = 1.0
-        _, r, term, _, info = venv.step(a)
+        _, _, term, _, info = venv.step(a)
         live = ~done
         limits[live] += info["reward_limits"][live]
         for i in np.flatnonzero(term & live).tolist():

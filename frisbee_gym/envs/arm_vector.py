@@ -113,8 +113,6 @@ class ArmThrowVectorEnv(VectorEnv):
         self._started = np.zeros(n, dtype=bool)
         self._autoreset = np.zeros(n, dtype=bool)
         self._keys = e.reward_keys()
-        self._y13 = np.empty(13)
-        self._summ = np.empty(N_SUMMARY)
 
     # ----------------------------------------------------------------- helpers
     def _rng(self, i: int) -> np.random.Generator:
@@ -149,8 +147,9 @@ class ArmThrowVectorEnv(VectorEnv):
         self._started[idx] = True
         self._autoreset[idx] = False
 
-    def _release(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, Any]:
-        """Release sub-envs ``idx`` now and fly them together: (failure codes, summaries, landings, mask)."""
+    def _release(self, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Release sub-envs ``idx`` now and fly them together: failure codes, release summaries (len(idx),
+        N_SUMMARY) and landings (len(idx), 3: range, lateral, flight time; NaN where none)."""
         e = self.env
         p = e.torso
         cs, ss = e._stance_cs
@@ -173,7 +172,7 @@ class ArmThrowVectorEnv(VectorEnv):
             sub = np.flatnonzero(ok)
             codes[sub[~good]] = FAIL_NO_LANDING
             land[sub, 0], land[sub, 1], land[sub, 2] = xy[:, 0], xy[:, 1], res.flight_time_s
-        return codes, S, land, None
+        return codes, S, land
 
     def _flight_value(self, idx: np.ndarray, codes: np.ndarray, land: np.ndarray) -> dict[str, np.ndarray]:
         """The release's reward parts (len(idx),) by name, as the single env's ``_flight_parts`` writes them."""
@@ -260,7 +259,7 @@ class ArmThrowVectorEnv(VectorEnv):
         ridx = np.flatnonzero(release)
         rinfo: dict[str, np.ndarray] = {}
         if ridx.size:
-            rcodes, S, land, _ = self._release(ridx)
+            rcodes, S, land = self._release(ridx)
             for k, v in self._flight_value(ridx, rcodes, land).items():
                 parts[k][ridx] = v
             if e.shaping:
@@ -317,7 +316,7 @@ class ArmThrowVectorEnv(VectorEnv):
                 phi_new = np.zeros(len(cidx))
                 live = cidx[~failed]
                 if live.size:
-                    pc_, _, pl, _ = self._release(live)
+                    pc_, _, pl = self._release(live)
                     phi_new[~failed] = self._value(self._flight_value(live, pc_, pl), pc_)
                 if e.shaping:
                     parts["reward_shaping"][cidx] = e.shaping_gamma * phi_new - self._phi[cidx]
