@@ -4,7 +4,7 @@ Importing the package registers the Gymnasium environments (Gymnasium 1.x loads 
 points, so registration has to happen on import) and does nothing else.
 
 * ``FrisbeeThrow-v0``: choose the release (speed, spin, pitch, roll, angle of attack); one throw per episode.
-* ``ArmThrow-v0``: drive the six-DOF throwing arm of Hummel (2003) Ch. 4 with joint torques until release.
+* ``ArmThrow-v0``: drive the six-DOF throwing arm of Hummel (2003) Ch. 4 with muscle excitations until release.
 
 The physics lives in :mod:`frisbee_gym.physics` and knows nothing of Gymnasium.
 """

@@ -9,6 +9,9 @@
   disc pivoting out of the fingers.
 * :mod:`.variants`: the switchable release geometry (:class:`~.variants.ArmModel`) and its calibration.
 * :mod:`.control`: the computed-torque law that tracks the measured throw.
+* :mod:`.actuators`: the joints' muscle torque generators (Hill torque/velocity, activation dynamics) and
+  the torque box.
+* :mod:`.step`: one env control step (and a batch of them) as one compiled call.
 
 Importing this package imports nothing heavy; the submodules compile on first use.
 """

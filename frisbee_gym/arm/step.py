@@ -10,9 +10,14 @@ Everything constant over an episode travels in one float64 vector ``par`` (:func
 in the ``P_*`` offsets) so that the call has few arguments to unbox. Sums are left to right, the
 observation is clipped into the box after non-finite entries are set to 0, as the env always did.
 
+With the muscle actuators (``par[P_MODE] == 1``) the step integrates the generators' torques stage by
+stage (:func:`frisbee_gym.arm.actuators.rk4_muscle_into`) and advances the activations in closed form.
+:func:`control_steps` runs a batch of sub-envs' steps in one call (the native vector env), each row
+exactly the single env's call.
+
 numba's on-disk cache (``cache=True``) is keyed on this file only: after editing
-:mod:`frisbee_gym.arm.model`, :mod:`frisbee_gym.arm.kinematics`, :mod:`frisbee_gym.arm.release` or the
-generated code, touch this file
+:mod:`frisbee_gym.arm.model`, :mod:`frisbee_gym.arm.kinematics`, :mod:`frisbee_gym.arm.release`,
+:mod:`frisbee_gym.arm.actuators` or the generated code, touch this file
 (or clear ``__pycache__``) so that these functions are compiled again.
 """
 

@@ -1,4 +1,4 @@
-"""``ArmThrow-v0``: drive the six-DOF throwing arm of Hummel (2003) Ch. 4 with joint torques, then release.
+"""``ArmThrow-v0``: drive the six-DOF throwing arm of Hummel (2003) Ch. 4 with muscle excitations, then release.
 
 The arm model (torso, clavicle, scapula, humerus, ulna, radius, hand + disc; App. C ``throw10.al``) is
 in :mod:`frisbee_gym.arm`; the released disc flies with :func:`frisbee_gym.physics.simulate`.
