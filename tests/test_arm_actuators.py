@@ -109,13 +109,13 @@ def test_activation_step_response_matches_an_ode_solver():
     equals a' = (u - a) / tau integrated by an ODE solver (tau_act rising, tau_deact falling)."""
     env = ArmThrowEnv()
     env.reset(seed=0)
-    a0 = env._actv.copy()
+    a0 = env.activations
     plan = [np.array([1.0, -1.0, 0.5, -0.3, 0.0, 1.0])] * 6 + [np.zeros(6)] * 6
     got = []
     for e in plan:
         _, _, term, _, _ = env.step(np.r_[e, -1.0])
         assert not term
-        got.append(env._actv.copy())
+        got.append(env.activations)
     ex = [np.r_[np.maximum(e, 0), np.maximum(-e, 0)] for e in plan]
 
     def rhs(_t, a, u):
@@ -190,7 +190,7 @@ def test_handcrafted_throw_needs_at_most_80_percent_activation():
         if a[6] <= 0:
             assert np.all(np.abs(a[:6]) < 1.0)
         obs, _, term, _, info = env.step(a)
-        peak = np.maximum(peak, env._actv)
+        peak = np.maximum(peak, env.activations)
         if term:
             break
     assert info.get("released") and "failure" not in info
@@ -210,10 +210,10 @@ def test_no_bang_bang_delivers_a_flick_in_55_ms():
         for signs in itertools.product((-1.0, 1.0), repeat=6):
             env.reset(seed=0)
             for _ in range(11):
-                _, _, term, _, _ = env.step(np.r_[signs, -1.0])
+                _, _, term, _, info = env.step(np.r_[signs, -1.0])
                 if term:
                     break
-            most = max(most, float(env._y[12]))
+            most = max(most, info["work"])
         best[act] = most
     assert best["box"] > 150.0 and best["muscle"] < 40.0, best
 

@@ -314,6 +314,12 @@ class ArmThrowEnv(gym.Env):
         self._actv0 = self._start_activations(ref0) if self.muscle else np.zeros(N_ACT)
         self._par = self._pack()
 
+    @property
+    def activations(self) -> np.ndarray:
+        """The torque generators' activations now (12,): the six positive generators, then the six negative
+        ones (zeros with the torque box); a copy."""
+        return self._actv.copy()
+
     def _start_activations(self, ref0: np.ndarray) -> np.ndarray:
         """Activations (12,) whose torques at the reference start state are the hand-crafted law's there."""
         tau = self._law.torque(self.t0, ref0[:, 0], ref0[:, 1])
