@@ -39,6 +39,6 @@ LWAXIS  # transcribed with the thesis's arm parameters; its use is cut off in th
 pytestmark  # tests/test_integrations.py
 local_ray  # a fixture (tests/test_integrations.py)
 
-# Pending the concurrent rewrites (ArmTask in frisbee_gym/envs/arm_throw.py, the identify split): listed for
-# the lead, to be removed with the dead code or made used there.
-OBS_NAMES  # frisbee_gym/envs/arm_throw.py: the observation layout, read by nothing
+# Public layouts for users (documented, read by nobody in the package)
+OBS_NAMES  # frisbee_gym/envs/arm_throw.py: the observation layout
+FAILURE_NAMES  # frisbee_gym/envs/arm_vector.py: the failure codes in words

@@ -16,9 +16,11 @@ from typing import Any
 
 import numpy as np
 
+from frisbee_gym.arm.actuators import N_ACT, excitation_for_torque, torques
 from frisbee_gym.arm.control import KD, KP, ComputedTorque
 from frisbee_gym.arm.model import inverse_dynamics
 from frisbee_gym.arm.params import DISC_DIAMETER
+from frisbee_gym.arm.step import OBS_ACT
 from frisbee_gym.envs import ARM_THROW_ID
 
 
@@ -64,7 +66,11 @@ class ArmHandcrafted:
                 continue
             tau = self.torque(t, o[0:6], o[6:12])
             self.last_unclipped = tau
-            a = np.clip(tau / self.env.torque_limits, -1.0, 1.0)
+            if self.env.muscle:  # the excitations whose step-mean torques are the law's
+                a = excitation_for_torque(self.env.actuator, tau, o[OBS_ACT:OBS_ACT + N_ACT], o[0:6], o[6:12],
+                                          self.env.dt)
+            else:
+                a = np.clip(tau / self.env.torque_limits, -1.0, 1.0)
             actions[k, :6] = self._residual(t, o, a) if self.env.action_mode == "residual" else a
             actions[k, 6] = -1.0
         return (actions[0] if single else actions), None
@@ -73,8 +79,7 @@ class ArmHandcrafted:
         """In ``action_mode="residual"``: the residual that makes the env apply the torque fractions ``a``
         (exactly 0 with the env's own gains, which are the defaults; else exact while it fits the box).
         The release channel needs no change: +-1 releases / holds in either mode."""
-        law = self.env._law.torque(t, o[0:6], o[6:12]) / self.env.torque_limits
-        return np.clip((a - law) / self.env.residual_fraction, -1.0, 1.0)
+        return np.clip((a - self.env.law_action()) / self.env.residual_fraction, -1.0, 1.0)
 
 
 def report(seed: int = 0, arm_model: str = "measured-release") -> dict[str, Any]:
@@ -102,8 +107,12 @@ def report(seed: int = 0, arm_model: str = "measured-release") -> dict[str, Any]
     for _ in range(base.max_steps + 1):
         a, _ = pol.predict(obs)
         if a[6] <= 0:
-            tau = a[:6] * base.torque_limits
-            clipped += int(np.any(np.abs(pol.last_unclipped) > base.torque_limits))
+            if base.muscle:  # the generators' torques at the step's start (they change over the step)
+                tau = torques(base.actuator, base._actv, base._y[:6], base._y[6:12])
+                clipped += int(np.any(np.abs(a[:6]) >= 1.0))
+            else:
+                tau = a[:6] * base.torque_limits
+                clipped += int(np.any(np.abs(pol.last_unclipped) > base.torque_limits))
             ts.append(base._t)
             taus.append(tau)
             rates = joint_rates(base._y[:6], base._y[6:12])
@@ -160,6 +169,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=main.__doc__)
     ap.add_argument("plot", nargs="?", default=None)
     ap.add_argument("--arm-model", default="measured-release", choices=sorted(ARM_MODELS))
+    ap.add_argument("--oracle-generations", type=int, default=200,
+                    help="CMA-ES generations of the maximal throw printed after the table (0: none; 200 take "
+                         "about 1-3 minutes)")
     args = ap.parse_args()
     rep = report(arm_model=args.arm_model)
     if args.plot:
@@ -199,6 +211,12 @@ def main() -> None:
     p, t = rep["peak_hadd_power"]
     print(f"\npeak horizontal-adduction power {p:.0f} W at t = {t:+.3f} s (thesis: 312 W at -0.04 s, 115 W "
           f"at release); steps with a clipped torque: {rep['steps_clipped']}")
+    if args.oracle_generations > 0:
+        from agents.arm_oracle import maximal_throw, print_comparison
+
+        print()
+        print_comparison(maximal_throw(generations=args.oracle_generations,
+                                       env_kwargs={"arm_model": args.arm_model}))
 
 
 if __name__ == "__main__":
