@@ -252,8 +252,13 @@ def predict_rows(initial: np.ndarray, n_rows: int, *, timing: LogTiming, mount: 
     Args:
         initial: (13,) public state at the release.
         n_rows: rows to return.
-        timing, mount, spec: the row times, the board's place and turn, and the sensor's declared facts.
-        model, params, disc, air: as :func:`~frisbee_gym.physics.simulate_batch` (``params`` a full row).
+        timing: the row times.
+        mount: the board's place and turn.
+        spec: the sensor's declared facts.
+        model: as :func:`~frisbee_gym.physics.simulate_batch`.
+        params: a full parameter-matrix row, as :func:`~frisbee_gym.physics.simulate_batch` takes it.
+        disc: the disc.
+        air: the air.
         p0: the ambient pressure at z = 0, Pa.
         start: the filters' state at the release.
         with_height: also return the centre of mass's height at each row, (n_rows,) m (NaN before the
@@ -372,12 +377,15 @@ def synthetic_sensor_log(releases, *, mount: ImuMount, spec: SensorSpec, sample_
 
     Args:
         releases: rows ``(speed, spin, pitch, roll, aoa, height)`` (see :data:`.synth.THESIS_LIKE`).
-        mount, spec, sample_period: the planted board, the sensor's facts, and the planted row period, s.
+        mount: the planted board.
+        spec: the sensor's facts.
+        sample_period: the planted row period, s.
         noise: (7,) per-row noise std after the sensors' filters (:func:`rest_noise`'s ``std``), correlated
             from row to row as white noise through the filters leaves it (:func:`noise_correlation`).
         bias: (7,) added to every row (default none).
         pre_rows: empty rows before the release (the hand, not modelled).
-        rest_rows, settle_rows: rows at rest after the landing, after ``settle_rows`` empty rows.
+        rest_rows: rows at rest after the landing.
+        settle_rows: empty rows between the landing and the rest rows.
         imu_delay: as :class:`LogTiming` (None: each row holds the newest IMU sample, as the firmware).
         seed: random seed or generator.
 
