@@ -26,7 +26,31 @@ from frisbee_gym.envs.vector import FrisbeeThrowVectorEnv
 from frisbee_gym.hyperparams import default_n_envs, default_timesteps, hyperparameters
 
 
-class FrisbeeThrowSB3VecEnv(VecEnv):
+class _NativeVecEnv(VecEnv):
+    """What both native adapters share: the sub-envs are one Gymnasium vector env, ``self.venv``, so an
+    attribute or method is the vector env's, the same for every index."""
+
+    def close(self) -> None:
+        self.venv.close()
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        value = getattr(self.venv, attr_name)
+        return [value for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        setattr(self.venv, attr_name, value)
+
+    def env_method(
+        self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any
+    ) -> list[Any]:
+        method = getattr(self.venv, method_name)
+        return [method(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
+
+
+class FrisbeeThrowSB3VecEnv(_NativeVecEnv):
     """Stable-Baselines3 ``VecEnv`` over one :class:`FrisbeeThrowVectorEnv` (``SAME_STEP`` autoreset).
 
     SB3's contract: ``step_wait`` returns the next episode's observation, ``dones``, and per-env info
@@ -81,27 +105,8 @@ class FrisbeeThrowSB3VecEnv(VecEnv):
         dones = terminated | truncated
         return obs, rewards.astype(np.float32), dones, infos
 
-    def close(self) -> None:
-        self.venv.close()
 
-    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
-        value = getattr(self.venv, attr_name)
-        return [value for _ in self._get_indices(indices)]
-
-    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
-        setattr(self.venv, attr_name, value)
-
-    def env_method(
-        self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any
-    ) -> list[Any]:
-        method = getattr(self.venv, method_name)
-        return [method(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
-
-    def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
-        return [False for _ in self._get_indices(indices)]
-
-
-class ArmThrowSB3VecEnv(VecEnv):
+class ArmThrowSB3VecEnv(_NativeVecEnv):
     """Stable-Baselines3 ``VecEnv`` over one native :class:`ArmThrowVectorEnv` (``SAME_STEP`` autoreset).
 
     One compiled call steps all sub-envs (``frisbee_gym.envs.arm_vector``). SB3's contract: ``step_wait``
@@ -157,25 +162,6 @@ class ArmThrowSB3VecEnv(VecEnv):
             self._ret[done] = 0.0
             self._len[done] = 0
         return obs, rewards.astype(np.float32), terminated | truncated, infos
-
-    def close(self) -> None:
-        self.venv.close()
-
-    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
-        value = getattr(self.venv, attr_name)
-        return [value for _ in self._get_indices(indices)]
-
-    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
-        setattr(self.venv, attr_name, value)
-
-    def env_method(
-        self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any
-    ) -> list[Any]:
-        method = getattr(self.venv, method_name)
-        return [method(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
-
-    def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
-        return [False for _ in self._get_indices(indices)]
 
 
 class TqdmCallback(BaseCallback):

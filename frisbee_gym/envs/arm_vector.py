@@ -49,7 +49,7 @@ from frisbee_gym.envs.arm_throw import (
 )
 from frisbee_gym.envs.frisbee_throw import FLIGHT_INTEGRATOR
 from frisbee_gym.envs.info_keys import add_deprecated_aliases
-from frisbee_gym.envs.vector import _mode, _with_masks
+from frisbee_gym.envs.vector import _mode, _with_masks, sub_env_rng
 from frisbee_gym.physics import simulate_batch
 
 #: the ``failure`` codes in the vector env's info: the single env's failures, then the release's
@@ -117,11 +117,7 @@ class ArmThrowVectorEnv(VectorEnv):
 
     # ----------------------------------------------------------------- helpers
     def _rng(self, i: int) -> np.random.Generator:
-        rng = self._rngs[i]
-        if rng is None:  # like Env.np_random: created from fresh entropy on first use
-            rng, _ = seeding.np_random()
-            self._rngs[i] = rng
-        return rng
+        return sub_env_rng(self._rngs, i)
 
     def _reset_envs(self, idx: np.ndarray) -> None:
         """New episodes for the sub-envs ``idx``: the single env's draws, in its order, from each generator."""

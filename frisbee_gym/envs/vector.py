@@ -51,6 +51,14 @@ def _with_masks(arrays: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, np
     return out
 
 
+
+def sub_env_rng(rngs: list, i: int) -> np.random.Generator:
+    """Sub-env ``i``'s generator from ``rngs``, created from fresh entropy on first use, like
+    ``Env.np_random`` (a reset with a seed puts a seeded one in its place)."""
+    if rngs[i] is None:
+        rngs[i], _ = seeding.np_random()
+    return rngs[i]
+
 class FrisbeeThrowVectorEnv(VectorEnv):
     """``num_envs`` copies of ``FrisbeeThrow-v0`` flown as one batch.
 
@@ -97,11 +105,7 @@ class FrisbeeThrowVectorEnv(VectorEnv):
 
     # ----------------------------------------------------------------- helpers
     def _rng(self, i: int) -> np.random.Generator:
-        rng = self._rngs[i]
-        if rng is None:  # like Env.np_random: created from fresh entropy on first use
-            rng, _ = seeding.np_random()
-            self._rngs[i] = rng
-        return rng
+        return sub_env_rng(self._rngs, i)
 
     def _reset_envs(self, idx: np.ndarray) -> dict[str, np.ndarray]:
         """Draw new episodes for the sub-envs ``idx``; returns their reset-info arrays (full length)."""
