@@ -27,8 +27,18 @@ from frisbee_gym.hyperparams import default_n_envs, default_timesteps, hyperpara
 
 
 class _NativeVecEnv(VecEnv):
-    """What both native adapters share: the sub-envs are one Gymnasium vector env, ``self.venv``, so an
-    attribute or method is the vector env's, the same for every index."""
+    """What both native adapters share: the sub-envs are one Gymnasium vector env, ``self.venv``
+    (``SAME_STEP`` autoreset), so an attribute or method is the vector env's, the same for every index."""
+
+    def __init__(self, vector_env_class: type, num_envs: int, **kwargs: Any) -> None:
+        self.venv = vector_env_class(num_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
+        super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
+        self._actions: np.ndarray | None = None
+        self._t0 = time.perf_counter()
+        self.render_mode = None
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions)
 
     def close(self) -> None:
         self.venv.close()
@@ -64,11 +74,7 @@ class FrisbeeThrowSB3VecEnv(_NativeVecEnv):
     """
 
     def __init__(self, num_envs: int = 1, **kwargs: Any) -> None:
-        self.venv = FrisbeeThrowVectorEnv(num_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
-        super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
-        self._actions: np.ndarray | None = None
-        self._t0 = time.perf_counter()
-        self.render_mode = None
+        super().__init__(FrisbeeThrowVectorEnv, num_envs, **kwargs)
 
     @property
     def task(self) -> ThrowTask:
@@ -80,9 +86,6 @@ class FrisbeeThrowSB3VecEnv(_NativeVecEnv):
         self._reset_seeds()
         self._reset_options()
         return obs
-
-    def step_async(self, actions: np.ndarray) -> None:
-        self._actions = np.asarray(actions)
 
     def step_wait(self) -> VecEnvStepReturn:
         if self._actions is None:
@@ -121,13 +124,9 @@ class ArmThrowSB3VecEnv(_NativeVecEnv):
     """
 
     def __init__(self, num_envs: int = 1, **kwargs: Any) -> None:
-        self.venv = ArmThrowVectorEnv(num_envs, autoreset_mode=AutoresetMode.SAME_STEP, **kwargs)
-        super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
-        self._actions: np.ndarray | None = None
-        self._t0 = time.perf_counter()
+        super().__init__(ArmThrowVectorEnv, num_envs, **kwargs)
         self._ret = np.zeros(num_envs)
         self._len = np.zeros(num_envs, dtype=np.int64)
-        self.render_mode = None
 
     def reset(self) -> np.ndarray:
         seeds = None if all(s is None for s in self._seeds) else list(self._seeds)
@@ -137,9 +136,6 @@ class ArmThrowSB3VecEnv(_NativeVecEnv):
         self._ret[:] = 0.0
         self._len[:] = 0
         return obs
-
-    def step_async(self, actions: np.ndarray) -> None:
-        self._actions = np.asarray(actions)
 
     def step_wait(self) -> VecEnvStepReturn:
         if self._actions is None:
