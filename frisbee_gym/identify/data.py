@@ -144,6 +144,23 @@ def _parse_float(text: str, line: int, column: str, *, allow_missing: bool) -> f
     return v
 
 
+def read_text(source) -> tuple[str, str]:
+    """The text of a path or an open text stream, and its name for error messages.
+
+    Raises:
+        DataError: a path that cannot be read or is not a text file.
+    """
+    if not isinstance(source, (str, Path)):
+        return source.read(), getattr(source, "name", "<stream>")
+    path = Path(source)
+    try:
+        return path.read_text(), str(path)
+    except OSError as exc:
+        raise DataError(f"cannot read {path}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise DataError(f"{path} is not a text file") from None
+
+
 def read_flights(
     source: str | Path | io.TextIOBase, *, marker_height: float = 0.015, max_abs_position: float = 1e4
 ) -> FlightSet:
@@ -157,18 +174,7 @@ def read_flights(
     """
     if not math.isfinite(marker_height):
         raise ValueError(f"marker_height must be finite, got {marker_height!r}")
-    if isinstance(source, (str, Path)):
-        path = Path(source)
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise DataError(f"cannot read {path}: {exc.strerror or exc}") from None
-        except UnicodeDecodeError:
-            raise DataError(f"{path} is not a text file") from None
-        name = str(path)
-    else:
-        text = source.read()
-        name = getattr(source, "name", "<stream>")
+    text, name = read_text(source)
     rows = list(csv.reader(io.StringIO(text)))
     lines = [(i + 1, r) for i, r in enumerate(rows) if r and not (r[0].lstrip().startswith("#"))]
     lines = [(i, r) for i, r in lines if any(c.strip() for c in r)]

@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .data import DataError
+from .data import DataError, read_text
 
 SENSOR_COLUMNS = ("flight", "t", "ax", "ay", "az", "gx", "gy", "gz", "p")
 CHANNELS = SENSOR_COLUMNS[2:]
@@ -293,18 +293,7 @@ def read_sensor_log(source: str | Path | io.TextIOBase) -> SensorLog:
             rows and not in others, times that do not increase, a bad ``# sensor:`` / ``# flight:`` line
             or one that names no flight of the file, or a file without data rows.
     """
-    if isinstance(source, (str, Path)):
-        path = Path(source)
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise DataError(f"cannot read {path}: {exc.strerror or exc}") from None
-        except UnicodeDecodeError:
-            raise DataError(f"{path} is not a text file") from None
-        name = str(path)
-    else:
-        text = source.read()
-        name = getattr(source, "name", "<stream>")
+    text, name = read_text(source)
     sensor: SensorSpec | None = None
     metas: dict[str, tuple[dict, int]] = {}
     header_line = None
@@ -437,12 +426,7 @@ def _fb_header(lines: list[str]) -> tuple[list[str], int, list[str]]:
 
 
 def _fb_rows(path: Path) -> _RawRows:
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise DataError(f"cannot read {path}: {exc.strerror or exc}") from None
-    except UnicodeDecodeError:
-        raise DataError(f"{path} is not a text file") from None
+    text, _ = read_text(path)
     lines = text.splitlines()
     while lines and not lines[-1].strip():
         lines.pop()
