@@ -40,6 +40,22 @@ class _NativeVecEnv(VecEnv):
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions)
 
+    def _reset_venv(self) -> np.ndarray:
+        """Reset the vector env with the seeds SB3 set (``seed()``), then forget them and the options."""
+        seeds = None if all(s is None for s in self._seeds) else list(self._seeds)
+        obs, _ = self.venv.reset(seed=seeds)
+        self._reset_seeds()
+        self._reset_options()
+        return obs
+
+    def _step_venv(self) -> tuple:
+        """Step the vector env with the actions of ``step_async``."""
+        if self._actions is None:
+            raise RuntimeError("step_wait() called without step_async()")
+        out = self.venv.step(self._actions)
+        self._actions = None
+        return out
+
     def close(self) -> None:
         self.venv.close()
 
@@ -81,17 +97,11 @@ class FrisbeeThrowSB3VecEnv(_NativeVecEnv):
         return self.venv.task
 
     def reset(self) -> np.ndarray:
-        seeds = None if all(s is None for s in self._seeds) else list(self._seeds)
-        obs, _ = self.venv.reset(seed=seeds)
-        self._reset_seeds()
-        self._reset_options()
+        obs = self._reset_venv()
         return obs
 
     def step_wait(self) -> VecEnvStepReturn:
-        if self._actions is None:
-            raise RuntimeError("step_wait() called without step_async()")
-        obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
-        self._actions = None
+        obs, rewards, terminated, truncated, info = self._step_venv()
         final = info["final_info"]
         keys = [k for k in final if not k.startswith("_")]
         cols = {k: final[k].tolist() for k in keys}
@@ -129,19 +139,13 @@ class ArmThrowSB3VecEnv(_NativeVecEnv):
         self._len = np.zeros(num_envs, dtype=np.int64)
 
     def reset(self) -> np.ndarray:
-        seeds = None if all(s is None for s in self._seeds) else list(self._seeds)
-        obs, _ = self.venv.reset(seed=seeds)
-        self._reset_seeds()
-        self._reset_options()
+        obs = self._reset_venv()
         self._ret[:] = 0.0
         self._len[:] = 0
         return obs
 
     def step_wait(self) -> VecEnvStepReturn:
-        if self._actions is None:
-            raise RuntimeError("step_wait() called without step_async()")
-        obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
-        self._actions = None
+        obs, rewards, terminated, truncated, info = self._step_venv()
         self._ret += rewards
         self._len += 1
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
