@@ -39,6 +39,20 @@ def _run(env, actions, seed):
     return out, rewards, infos
 
 
+def _episode(env, policy, seed):
+    """The info of the last step of one episode, each action ``policy(obs)``."""
+    obs, _ = env.reset(seed=seed)
+    while True:
+        obs, _, term, trunc, info = env.step(policy(obs))
+        if term or trunc:
+            return info
+
+
+def _handcrafted_episode(env, seed):
+    hc = ArmHandcrafted(env)
+    return _episode(env, lambda obs: hc.predict(obs)[0], seed)
+
+
 @pytest.mark.parametrize("kw", OPTIONS, ids=lambda kw: ",".join(f"{k}" for k in kw))
 def test_options_pass_both_checkers_and_repeat_with_the_seed(kw):
     from gymnasium.utils.env_checker import check_env
@@ -77,12 +91,7 @@ def test_target_observation_follows_the_configured_ranges():
 
 def test_target_mode_reports_hits():
     env = ArmThrowEnv(reward="target", hit_radius=100.0)
-    hc = ArmHandcrafted(env)
-    obs, _ = env.reset(seed=0)
-    while True:
-        obs, r, term, _, info = env.step(hc.predict(obs)[0])
-        if term:
-            break
+    info = _handcrafted_episode(env, 0)
     assert info["hit"] is True and info["reward_hit"] == env.hit_bonus
     assert info["miss_distance"] == pytest.approx(math.hypot(info["range_m"] - info["target_x"],
                                                              info["lateral_m"] - info["target_y"]))
@@ -114,19 +123,9 @@ def test_shaping_telescopes_to_the_plain_return(reward):
 
 
 def test_residual_mode_with_zero_residual_is_the_handcrafted_throw():
-    env_h = ArmThrowEnv()
-    hc = ArmHandcrafted(env_h)
-    obs, _ = env_h.reset(seed=2)
-    while True:
-        obs, _, term, _, info_h = env_h.step(hc.predict(obs)[0])
-        if term:
-            break
+    info_h = _handcrafted_episode(ArmThrowEnv(), 2)
     env_r = ArmThrowEnv(action_mode="residual")
-    obs, _ = env_r.reset(seed=2)
-    while True:
-        obs, _, term, _, info_r = env_r.step(np.zeros(7))  # zero residual, release channel included
-        if term:
-            break
+    info_r = _episode(env_r, lambda obs: np.zeros(7), 2)  # zero residual, release channel included
     assert info_r["release_t"] == pytest.approx(0.0, abs=1e-9)
     # the policy reads the float32 observation, the env its float64 state: equal to float32 rounding
     assert info_r["range_m"] == pytest.approx(info_h["range_m"], abs=1e-5)
@@ -169,13 +168,7 @@ def test_documented_arguments_are_the_signature():
 
 
 def test_release_info_has_the_landing_keys_and_their_deprecated_aliases():
-    env = ArmThrowEnv()
-    hc = ArmHandcrafted(env)
-    obs, _ = env.reset(seed=0)
-    while True:
-        obs, _, term, _, info = env.step(hc.predict(obs)[0])
-        if term:
-            break
+    info = _handcrafted_episode(ArmThrowEnv(), 0)
     assert info["range_m"] == info["landing_x"] == info["reward_distance"]
     assert info["lateral_m"] == info["landing_y"] and info["flight_time_s"] == info["flight_time"] > 1.0
 

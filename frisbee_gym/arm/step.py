@@ -252,11 +252,8 @@ def _control_steps(idx, A, Y, ACT, T, T_new, n_sub, PAR, dp, px, pc, pn, OUT, R_
     """
     for k in prange(idx.shape[0]):
         i = idx[k]
-        r_e, r_l, c, p = control_step(A[i], Y[i], ACT[i], T[i], T_new[i], n_sub, PAR[i], dp, px, pc, pn, OUT[i])
-        R_EFF[i] = r_e
-        R_LIM[i] = r_l
-        CODE[i] = c
-        POWER[i] = p
+        R_EFF[i], R_LIM[i], CODE[i], POWER[i] = control_step(A[i], Y[i], ACT[i], T[i], T_new[i], n_sub, PAR[i],
+                                                            dp, px, pc, pn, OUT[i])
     return None
 
 

@@ -10,7 +10,9 @@ says what each option means; the defaults live here and in the actuator specs
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any
 
 from frisbee_gym.arm.actuators import BoxSpec, MuscleSpec, actuator_spec
@@ -112,6 +114,30 @@ class ActionSpec:
         return isinstance(self.actuator, MuscleSpec)
 
 
+#: The env's flat keyword arguments that set a spec's field: argument -> (spec, field).
+FLAT_NAMES: Mapping[str, tuple[str, str]] = MappingProxyType({
+    "reward": ("reward", "mode"),
+    "effort_weight": ("reward", "effort_weight"),
+    "limit_weight": ("reward", "limit_weight"),
+    "fail_penalty": ("reward", "fail_penalty"),
+    "torque_rate_weight": ("reward", "torque_rate_weight"),
+    "release_alpha_range_deg": ("reward", "release_alpha_range_deg"),
+    "target_x_range": ("targets", "x_range"),
+    "target_y_range": ("targets", "y_range"),
+    "miss_weight": ("targets", "miss_weight"),
+    "hit_radius": ("targets", "hit_radius"),
+    "hit_bonus": ("targets", "hit_bonus"),
+    "shaping": ("shaping", "enabled"),
+    "shaping_gamma": ("shaping", "gamma"),
+    "observe_potential": ("shaping", "observe_potential"),
+    "actuator": ("action", "actuator"),
+    "action_mode": ("action", "mode"),
+    "residual_fraction": ("action", "residual_fraction"),
+    "residual_release_bias": ("action", "residual_release_bias"),
+})
+_SPEC_FIELDS = ("reward", "shaping", "action")
+
+
 @dataclass(frozen=True)
 class ArmTask:
     """One ``ArmThrow`` configuration: the episode, the arm, the flight and the three specs."""
@@ -152,53 +178,33 @@ class ArmTask:
         if not isinstance(self.arm_model, ArmModel) and self.arm_model not in ARM_MODELS:
             raise ValueError(f"arm_model must be a name in ARM_MODELS {sorted(ARM_MODELS)} or an ArmModel, "
                              f"got {self.arm_model!r}")
-        for name, cls in (("reward", RewardSpec), ("shaping", ShapingSpec), ("action", ActionSpec)):
+        for name, cls in zip(_SPEC_FIELDS, (RewardSpec, ShapingSpec, ActionSpec), strict=True):
             if not isinstance(getattr(self, name), cls):
                 raise ValueError(f"{name} must be a {cls.__name__}, got {getattr(self, name)!r}")
 
     @classmethod
-    def from_kwargs(
-        cls,
-        *,
-        reward: str = RewardSpec.mode,
-        target_x_range: tuple[float, float] = TargetSpec.x_range,
-        target_y_range: tuple[float, float] = TargetSpec.y_range,
-        miss_weight: float = TargetSpec.miss_weight,
-        hit_radius: float = TargetSpec.hit_radius,
-        hit_bonus: float = TargetSpec.hit_bonus,
-        effort_weight: float = RewardSpec.effort_weight,
-        limit_weight: float = RewardSpec.limit_weight,
-        fail_penalty: float = RewardSpec.fail_penalty,
-        torque_rate_weight: float = RewardSpec.torque_rate_weight,
-        release_alpha_range_deg: tuple[float, float] | None = RewardSpec.release_alpha_range_deg,
-        shaping: bool = ShapingSpec.enabled,
-        shaping_gamma: float = ShapingSpec.gamma,
-        observe_potential: bool = ShapingSpec.observe_potential,
-        actuator: str | MuscleSpec | BoxSpec = "muscle",
-        torque_limits: tuple[float, ...] | None = None,
-        action_mode: str = ActionSpec.mode,
-        residual_fraction: float = ActionSpec.residual_fraction,
-        residual_release_bias: float = ActionSpec.residual_release_bias,
-        **rest: Any,
-    ) -> ArmTask:
-        """The record from the env's flat keyword arguments (``rest``: the :class:`ArmTask` fields).
+    def from_kwargs(cls, **kwargs: Any) -> ArmTask:
+        """The record from the env's flat keyword arguments: the :class:`ArmTask` fields by name, and the
+        specs' fields by the names in :data:`FLAT_NAMES`. An argument left out keeps its spec's default.
 
         ``torque_limits`` sets the torque box's limits and needs ``actuator="box"``."""
-        unknown = sorted(set(rest) - {f for f in cls.__dataclass_fields__ if f not in ("reward", "shaping", "action")})
+        fields = {f for f in cls.__dataclass_fields__ if f not in _SPEC_FIELDS}
+        unknown = sorted(set(kwargs) - fields - set(FLAT_NAMES) - {"torque_limits"})
         if unknown:
             raise TypeError(f"unknown ArmThrow-v0 keyword arguments: {unknown}")
+        nested: dict[str, dict[str, Any]] = {"reward": {}, "targets": {}, "shaping": {}, "action": {}}
+        for name, (spec, attr) in FLAT_NAMES.items():
+            if name in kwargs:
+                nested[spec][attr] = kwargs[name]
+        torque_limits = kwargs.get("torque_limits")
         if torque_limits is not None:
+            actuator = nested["action"].get("actuator", "muscle")
             if actuator != "box" and not isinstance(actuator, BoxSpec):
                 raise ValueError(f"torque_limits applies to actuator='box' only, got actuator={actuator!r}")
-            actuator = BoxSpec(torque_limits=tuple(torque_limits))
-        targets = TargetSpec(x_range=target_x_range, y_range=target_y_range, hit_radius=hit_radius,
-                             hit_bonus=hit_bonus, miss_weight=miss_weight)
+            nested["action"]["actuator"] = BoxSpec(torque_limits=tuple(torque_limits))
         return cls(
-            reward=RewardSpec(mode=reward, targets=targets, effort_weight=effort_weight, limit_weight=limit_weight,
-                              fail_penalty=fail_penalty, torque_rate_weight=torque_rate_weight,
-                              release_alpha_range_deg=release_alpha_range_deg),
-            shaping=ShapingSpec(enabled=shaping, gamma=shaping_gamma, observe_potential=observe_potential),
-            action=ActionSpec(actuator=actuator, mode=action_mode, residual_fraction=residual_fraction,
-                              residual_release_bias=residual_release_bias),
-            **rest,
+            reward=RewardSpec(targets=TargetSpec(**nested["targets"]), **nested["reward"]),
+            shaping=ShapingSpec(**nested["shaping"]),
+            action=ActionSpec(**nested["action"]),
+            **{k: v for k, v in kwargs.items() if k in fields},
         )

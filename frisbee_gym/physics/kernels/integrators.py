@@ -12,12 +12,12 @@ from .records import _IA, _ID, FORM_QUAT, N_SPLIT
 from .rhs import _gyro_term, _rhs, _unit_normal, from_split, rhs_split, to_split
 from .stepping import (
     _advance,
-    _apex_and_ground,
     _fill_from,
     _hermite,
+    _judge_step,
     _land,
     _next_step,
-    _retry_step,
+    _step_end,
     _summary,
 )
 
@@ -104,10 +104,8 @@ def fly(y0, p, km, cfg, teval, out_states, out_final, out_summary):
     _rhs(form, y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, k1)
     n_rhs = 1
     peak = zsign * y[2]
-    landed = False
-    failed = False
+    landed, failed, steps = False, False, 0
     h = min(1e-3, h_max)
-    steps = 0
     while t < t_end and steps < max_steps:
         if t + h > t_end:
             h = t_end - t
@@ -132,25 +130,17 @@ def fly(y0, p, km, cfg, teval, out_states, out_final, out_summary):
             err += r * r
             if not math.isfinite(ynew[k]) or not math.isfinite(k7[k]):
                 finite = False
-        err = math.sqrt(err / n)
-        if not finite or not math.isfinite(err) or err > 1.0:
-            h = _retry_step(h, err, finite, 4)
-            if h < 1e-12:
-                failed = True
-                break
+        err, h, verdict = _judge_step(err, n, finite, h, 4)
+        if verdict == 2:
+            failed = True
+            break
+        if verdict == 1:
             continue
         # accepted step [t, t + h]
         steps += 1
         t1 = t + h
-        z0 = zsign * y[2]
-        z1 = zsign * ynew[2]
-        vz0 = zsign * y[5]
-        vz1 = zsign * ynew[5]
-        peak, s_land = _apex_and_ground(z0, vz0, z1, vz1, h, peak, ground)
-        t_stop = t1
-        if s_land >= 0.0:  # the centre of mass reaches the ground inside this step
-            t_stop = t + s_land * h
-            landed = True
+        peak, s_land, t_stop, landed = _step_end(zsign * y[2], zsign * y[5], zsign * ynew[2], zsign * ynew[5], t,
+                                                 h, peak, ground)
         while it < n_teval and not math.isnan(teval[it]) and teval[it] <= t_stop:
             s = (teval[it] - t) / h
             _hermite(y, k1, ynew, k7, h, s, ytmp, n)
@@ -215,10 +205,8 @@ def fly_ark(y0, p, km, cfg, teval, out_states, out_final, out_summary):
         fz[k] = FE[0, k] + FI[0, k]
     n_rhs = 1
     peak = z[2]
-    landed = False
-    failed = False
+    landed, failed, steps = False, False, 0
     h = min(1e-3, h_max)
-    steps = 0
     while t < t_end and steps < max_steps:
         if t + h > t_end:
             h = t_end - t
@@ -254,12 +242,11 @@ def fly_ark(y0, p, km, cfg, teval, out_states, out_final, out_summary):
             err += r * r
             if not math.isfinite(znew[k]):
                 finite = False
-        err = math.sqrt(err / ns)
-        if not finite or not math.isfinite(err) or err > 1.0:
-            h = _retry_step(h, err, finite, 2)
-            if h < 1e-12:
-                failed = True
-                break
+        err, h, verdict = _judge_step(err, ns, finite, h, 2)
+        if verdict == 2:
+            failed = True
+            break
+        if verdict == 1:
             continue
         # accepted step [t, t + h]: back onto the constraints |qc| = 1 and wp . n = 0 (w unchanged)
         qn = math.sqrt(znew[6] ** 2 + znew[7] ** 2 + znew[8] ** 2 + znew[9] ** 2)
@@ -278,15 +265,7 @@ def fly_ark(y0, p, km, cfg, teval, out_states, out_final, out_summary):
             fn[k] = FE[0, k] + FI[0, k]
         steps += 1
         t1 = t + h
-        z0 = z[2]
-        z1 = znew[2]
-        vz0 = z[5]
-        vz1 = znew[5]
-        peak, s_land = _apex_and_ground(z0, vz0, z1, vz1, h, peak, ground)
-        t_stop = t1
-        if s_land >= 0.0:  # the centre of mass reaches the ground inside this step
-            t_stop = t + s_land * h
-            landed = True
+        peak, s_land, t_stop, landed = _step_end(z[2], z[5], znew[2], znew[5], t, h, peak, ground)
         while it < n_teval and not math.isnan(teval[it]) and teval[it] <= t_stop:
             _hermite(z, fz, znew, fn, h, (teval[it] - t) / h, zt, ns)
             from_split(zt, ypub)

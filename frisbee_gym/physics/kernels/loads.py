@@ -3,13 +3,11 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ..jit import njit_cached
-from .aerodynamics import aero, coefficients, wind_scale
-from .records import _WX, _WY, _WZ
+from .aerodynamics import coefficients
+from .rhs import _aero_public, _body_z, _unit_quaternion
 
 
 @njit_cached()
@@ -24,18 +22,9 @@ def loads_quat(states, P, km, out):
     for i in range(states.shape[0]):
         p = P[i if P.shape[0] > 1 else 0]
         y = states[i]
-        qw, qx, qy, qz = y[6], y[7], y[8], y[9]
-        qn = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-        qw /= qn
-        qx /= qn
-        qy /= qn
-        qz /= qn
-        r02 = 2 * (qx * qz + qy * qw)
-        r12 = 2 * (qy * qz - qx * qw)
-        r22 = 1 - 2 * (qx * qx + qy * qy)
-        ws = wind_scale(y[2], p)
-        F = aero(y[3] - ws * p[_WX], y[4] - ws * p[_WY], y[5] - p[_WZ], -r02, -r12, -r22, y[10], y[11], y[12],
-                 p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag)
+        qw, qx, qy, qz = _unit_quaternion(y)
+        r02, r12, r22 = _body_z(qw, qx, qy, qz)
+        F = _aero_public(y, -r02, -r12, -r22, y[10], y[11], y[12], p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag)
         for k in range(8):
             out[i, k] = diag[k]
         for k in range(6):

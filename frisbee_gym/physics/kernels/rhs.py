@@ -14,14 +14,43 @@ from .records import _G, _IA, _ID, _M, _WX, _WY, _WZ, FORM_QUAT, N_SPLIT
 
 
 @njit_cached(inline="always")
-def rhs_quat(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
-    """Singularity-free Newton-Euler equations in the public frame (the default formulation)."""
+def _unit_quaternion(y):
+    """The attitude quaternion ``y[6:10]`` (w, x, y, z), normalised."""
     qw, qx, qy, qz = y[6], y[7], y[8], y[9]
     qn = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-    qw /= qn
-    qx /= qn
-    qy /= qn
-    qz /= qn
+    return qw / qn, qx / qn, qy / qn, qz / qn
+
+
+@njit_cached(inline="always")
+def _body_z(qw, qx, qy, qz):
+    """The body z axis in the world: the third column of R(q), q a unit quaternion."""
+    return 2 * (qx * qz + qy * qw), 2 * (qy * qz - qx * qw), 1 - 2 * (qx * qx + qy * qy)
+
+
+@njit_cached(inline="always")
+def _aero_public(y, nx, ny, nz, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag):
+    """:func:`aero` at public-frame state ``y`` (position, velocity in ``y[0:6]``) in the wind of ``p``,
+    scaled with the height (normal ``n`` and angular velocity ``w`` as :func:`aero` takes them)."""
+    ws = wind_scale(y[2], p)
+    return aero(y[3] - ws * p[_WX], y[4] - ws * p[_WY], y[5] - p[_WZ], nx, ny, nz, wx, wy, wz,
+                p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag)
+
+
+@njit_cached(inline="always")
+def _translation(y, Fx, Fy, Fz, m, g_z, out):
+    """``out[0:6]``: velocity and acceleration, force ``F`` on mass ``m`` and gravity ``g_z`` along z."""
+    out[0] = y[3]
+    out[1] = y[4]
+    out[2] = y[5]
+    out[3] = Fx / m
+    out[4] = Fy / m
+    out[5] = Fz / m + g_z
+
+
+@njit_cached(inline="always")
+def rhs_quat(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
+    """Singularity-free Newton-Euler equations in the public frame (the default formulation)."""
+    qw, qx, qy, qz = _unit_quaternion(y)
     # rotation matrix body -> world
     r00 = 1 - 2 * (qy * qy + qz * qz)
     r01 = 2 * (qx * qy - qz * qw)
@@ -33,18 +62,9 @@ def rhs_quat(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
     r21 = 2 * (qy * qz + qx * qw)
     r22 = 1 - 2 * (qx * qx + qy * qy)
     wx, wy, wz = y[10], y[11], y[12]
-    ws = wind_scale(y[2], p)
-    Fx, Fy, Fz, Mx, My, Mz = aero(
-        y[3] - ws * p[_WX], y[4] - ws * p[_WY], y[5] - p[_WZ], -r02, -r12, -r22, wx, wy, wz,
-        p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag,
-    )
-    m = p[_M]
-    out[0] = y[3]
-    out[1] = y[4]
-    out[2] = y[5]
-    out[3] = Fx / m
-    out[4] = Fy / m
-    out[5] = Fz / m - p[_G]  # gravity, public z up
+    Fx, Fy, Fz, Mx, My, Mz = _aero_public(y, -r02, -r12, -r22, wx, wy, wz, p, kind, t1x, t1c, n1, t2x, t2y, t2c,
+                                          diag)
+    _translation(y, Fx, Fy, Fz, p[_M], -p[_G], out)  # gravity, public z up
     # Euler's equations in body axes, Id = Ixx = Iyy, Ia = Izz (Sec. 2.3.2, eq. 2.12)
     Ia = p[_IA]
     Id = p[_ID]
@@ -96,18 +116,12 @@ def rhs_euler(y, p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag, out):
         y[3] - ws * p[_WX], y[4] + ws * p[_WY], y[5] + p[_WZ], c3x, c3y, c3z, wx, wy, wz,
         p, kind, t1x, t1c, n1, t2x, t2y, t2c, diag,
     )
-    m = p[_M]
     Ia = p[_IA]
     Id = p[_ID]
     M1 = c1x * Mx + c1y * My + c1z * Mz  # M = T_c_N * M_N, expressed in C
     M2 = c2x * Mx + c2y * My + c2z * Mz
     M3 = c3x * Mx + c3y * My + c3z * Mz
-    out[0] = y[3]
-    out[1] = y[4]
-    out[2] = y[5]
-    out[3] = Fx / m
-    out[4] = Fy / m
-    out[5] = Fz / m + p[_G]  # FgN = [0 0 m*g], z down
+    _translation(y, Fx, Fy, Fz, p[_M], p[_G], out)  # FgN = [0 0 m*g], z down
     out[6] = fd
     out[7] = thd
     fdd = (M1 + Id * thd * fd * st - Ia * thd * (fd * st + gd) + Id * thd * fd * st) / Id / ct
@@ -146,31 +160,15 @@ def rhs_split(z, p, kind, t1x, t1c, n1, t2x, t2y, t2c, out):
     ``out`` receives every term except the gyroscopic one, which is returned as ``(nx, ny, nz, Omega)``
     so that the integrator can treat it implicitly.
     """
-    qw, qx, qy, qz = z[6], z[7], z[8], z[9]
-    qn = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-    qw /= qn
-    qx /= qn
-    qy /= qn
-    qz /= qn
-    nx = 2 * (qx * qz + qy * qw)  # body z (the normal, up) = third column of R(qc)
-    ny = 2 * (qy * qz - qx * qw)
-    nz = 1 - 2 * (qx * qx + qy * qy)
+    qw, qx, qy, qz = _unit_quaternion(z)
+    nx, ny, nz = _body_z(qw, qx, qy, qz)  # the normal, up
     s = z[13]
     px, py, pz = z[10], z[11], z[12]
-    ws = wind_scale(z[2], p)
-    Fx, Fy, Fz, Mx, My, Mz = aero(
-        z[3] - ws * p[_WX], z[4] - ws * p[_WY], z[5] - p[_WZ], -nx, -ny, -nz, px + s * nx, py + s * ny, pz + s * nz,
-        p, kind, t1x, t1c, n1, t2x, t2y, t2c, np.empty(0),
-    )
-    m = p[_M]
+    Fx, Fy, Fz, Mx, My, Mz = _aero_public(z, -nx, -ny, -nz, px + s * nx, py + s * ny, pz + s * nz,
+                                          p, kind, t1x, t1c, n1, t2x, t2y, t2c, np.empty(0))
     Ia = p[_IA]
     Id = p[_ID]
-    out[0] = z[3]
-    out[1] = z[4]
-    out[2] = z[5]
-    out[3] = Fx / m
-    out[4] = Fy / m
-    out[5] = Fz / m - p[_G]  # gravity, public z up
+    _translation(z, Fx, Fy, Fz, p[_M], -p[_G], out)  # gravity, public z up
     out[6] = -0.5 * (px * qx + py * qy + pz * qz)
     out[7] = 0.5 * (qw * px + py * qz - pz * qy)
     out[8] = 0.5 * (qw * py + pz * qx - px * qz)
@@ -219,12 +217,7 @@ def to_split(y, z):
 @njit_cached(inline="always")
 def from_split(z, y):
     """Split state -> public 13-state: q = qc (x) (cos g/2, 0, 0, sin g/2), w = wp + s n."""
-    qw, qx, qy, qz = z[6], z[7], z[8], z[9]
-    qn = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-    qw /= qn
-    qx /= qn
-    qy /= qn
-    qz /= qn
+    qw, qx, qy, qz = _unit_quaternion(z)
     c = math.cos(0.5 * z[14])
     sg = math.sin(0.5 * z[14])
     for k in range(6):
@@ -233,9 +226,7 @@ def from_split(z, y):
     y[7] = qx * c + qy * sg
     y[8] = qy * c - qx * sg
     y[9] = qz * c + qw * sg
-    nx = 2 * (qx * qz + qy * qw)
-    ny = 2 * (qy * qz - qx * qw)
-    nz = 1 - 2 * (qx * qx + qy * qy)
+    nx, ny, nz = _body_z(qw, qx, qy, qz)
     y[10] = z[10] + z[13] * nx
     y[11] = z[11] + z[13] * ny
     y[12] = z[12] + z[13] * nz

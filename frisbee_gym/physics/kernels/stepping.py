@@ -76,6 +76,29 @@ def _retry_step(h, err, finite, order):
 
 
 @njit_cached(inline="always")
+def _judge_step(err2, n, finite, h, order):
+    """The step's error norm from its sum of squares ``err2`` over ``n`` components, and the verdict:
+    ``(err, h_retry, verdict)``, verdict 0 = accept, 1 = retry with ``h_retry``, 2 = give up (the
+    retry step fell below 1e-12 s)."""
+    err = math.sqrt(err2 / n)
+    if finite and math.isfinite(err) and err <= 1.0:
+        return err, h, 0
+    h_retry = _retry_step(h, err, finite, order)
+    return err, h_retry, 2 if h_retry < 1e-12 else 1
+
+
+@njit_cached(inline="always")
+def _step_end(z0, vz0, z1, vz1, t, h, peak, ground):
+    """The accepted step [t, t + h]'s apex and ground crossing (heights and vertical speeds at its
+    ends): ``(peak, s_land, t_stop, landed)``, where ``t_stop`` is the landing time inside the step or
+    its end."""
+    peak, s_land = _apex_and_ground(z0, vz0, z1, vz1, h, peak, ground)
+    if s_land >= 0.0:
+        return peak, s_land, t + s_land * h, True
+    return peak, s_land, t + h, False
+
+
+@njit_cached(inline="always")
 def _land(y, f0, ynew, f1, h, s_land, tmp, n):
     """Replace ``y`` by the dense-output state at the ground crossing (height set to exactly 0)."""
     _hermite(y, f0, ynew, f1, h, s_land, tmp, n)
