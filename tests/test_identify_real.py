@@ -69,13 +69,12 @@ def test_joint_fit_stays_inside_the_bounds_and_within_twice_the_noise(throws):
 def test_a_held_out_throw_is_predicted_from_the_other(throws, fit_on="throw6", held="throw1"):
     """Fit one throw (coefficients and its release), hold the model, fit only the other throw's release on
     its first 1.5 s, predict its remaining 4.5 s. What the data determine is checked: both fits stay
-    inside the bounds (the one-throw fit's wobble rate once left them: 74.7 rad/s), the one-throw fit
-    finds a driver's small drag at zero lift, the window is fitted at the noise, and the window fits from
-    the four vertical-speed starts that fit it equally well agree on the landing to a metre (measured:
-    all four, 0.10 m apart). The landing error itself is not asserted: one top-view drive does not
-    determine the vertical motion its transplanted coefficients compensate for, and the one-throw fit's
-    basin, and with it the landing, moves with round-off (23.3 m here, 55.7 m on an AMD EPYC host;
-    docs/identify.md, real data)."""
+    inside the bounds (the wobble rate included), the one-throw fit finds a driver's small drag at zero
+    lift, the window is fitted at the noise, and the window fits from the four vertical-speed starts that
+    fit it equally well agree on the landing to a metre. The landing error itself is not asserted: one
+    top-view drive does not determine the vertical motion its transplanted coefficients compensate for,
+    so the one-throw fit's basin, and with it the landing, is not determined by the data
+    (docs/identify.md, real data)."""
     data, sigma = throws
     pick = {f.name: (f, o) for f, o in zip(data.flights, data.outliers, strict=True)}
     one = FlightSet(flights=(pick[fit_on][0],), outliers=(pick[fit_on][1],))

@@ -22,9 +22,10 @@ hyperparams = {
         max_grad_norm=0.5,
         policy_kwargs=dict(net_arch=dict(pi=[64, 64], vf=[64, 64]), log_std_init=-0.5),
     ),
-    # Episodes are ~75 control steps with the reward at the end, so gamma is close to 1; torques start
-    # small. With train.py's default env keyword arguments (TRAIN_ENV_KWARGS: the residual action mode)
-    # these beat the hand-crafted throw on seeds 0-2 (docs/arm.md, "Agents").
+    # Episodes are ~30 control steps with the reward at the end, so gamma is close to 1; excitations
+    # start small. Tuned on the residual action mode; with train.py's default env keyword arguments
+    # (TRAIN_ENV_KWARGS: muscle excitations with shaping) one seed lands short of the hand-crafted throw
+    # (docs/arm.md, "Agents").
     ARM_THROW_ID: dict(
         n_envs=8,
         n_timesteps=150_000,

@@ -17,8 +17,8 @@ hyperparams = {
         gradient_steps=2,
         policy_kwargs=dict(net_arch=[64, 64]),
     ),
-    # Tuned with train.py's default env keyword arguments for ArmThrow-v0 (TRAIN_ENV_KWARGS: the residual
-    # action mode, docs/arm.md). Eight envs and two gradient steps per vector step: the same updates per
+    # Tuned on the residual action mode (docs/arm.md, "Agents"); not yet run on train.py's default env
+    # keyword arguments (TRAIN_ENV_KWARGS: muscle excitations with shaping). Eight envs and two gradient steps per vector step: the same updates per
     # env step as four envs and one, at half the Python loop iterations per env step.
     ARM_THROW_ID: dict(
         n_envs=8,
