@@ -41,10 +41,6 @@ def test_control_set_adds_nothing():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(np.lib.NumpyVersion(np.__version__) >= "2.0.0", strict=False,
-                   reason="measured 2026-12-17 on numpy 2.4.6, this host: the four-start declared fit ends at 5.82 mm "
-                   "(5.89 on numpy 1.26), the warm wind refit stops at 3.68 mm (3.37 on 1.26) and the generic "
-                   "residual is added first; the wind basin is not yet found from every start (issue 19, open)")
 def test_wind_found_and_recovered():
     wind = (2.0, -1.5, 0.0)
     data, _ = _data(12, wind=wind)

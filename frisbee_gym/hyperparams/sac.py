@@ -18,8 +18,9 @@ hyperparams = {
         policy_kwargs=dict(net_arch=[64, 64]),
     ),
     # Tuned on the residual action mode (docs/arm.md, "Agents"); not yet run on train.py's default env
-    # keyword arguments (TRAIN_ENV_KWARGS: muscle excitations with shaping). Eight envs and two gradient steps per vector step: the same updates per
-    # env step as four envs and one, at half the Python loop iterations per env step.
+    # keyword arguments (TRAIN_ENV_KWARGS: muscle excitations with shaping). Eight envs and two gradient
+    # steps per vector step: the same updates per env step as four envs and one, at half the Python loop
+    # iterations per env step.
     ARM_THROW_ID: dict(
         n_envs=8,
         n_timesteps=100_000,

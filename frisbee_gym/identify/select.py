@@ -68,6 +68,12 @@ PROMISE_KEPT = 0.5
 CROSS_MARGIN = 2 * TIE_MARGIN
 #: Evaluation cap when the final model's fit is continued because it ran out of evaluations.
 FINAL_MAX_NFEV = 300
+#: A fit is restarted from its own solution (Levenberg-Marquardt's damping and scaling reset) until a
+#: restart lowers chi^2 by less than this, at most :data:`SETTLE_RESTARTS` times: a fit stopped in a
+#: narrow valley by its evaluation cap or by a crawl (chi^2 falling by < chi2_tol an iteration) is not yet
+#: a minimum, and where it stops would otherwise depend on round-off.
+SETTLE_CHI2 = 1.0
+SETTLE_RESTARTS = 3
 
 _ORDER = {name: k for k, name in enumerate(LIBRARY)}
 
@@ -336,6 +342,20 @@ def declared_fit(ctx: SelectionContext) -> FitResult:
     return res
 
 
+def settle(ctx: SelectionContext, res: FitResult, effects, effect_start: dict, desc: str) -> FitResult:
+    """``res`` restarted from its own solution until a restart gains less than :data:`SETTLE_CHI2` in
+    chi^2 (at most :data:`SETTLE_RESTARTS` restarts); the lowest cost is kept. Decisions compare minima,
+    not the places where two optimiser runs happened to stop."""
+    for k in range(SETTLE_RESTARTS):
+        again = ctx.fit_from(res, effects, effect_start, f"{desc}, restart {k + 1}", max_nfev=FINAL_MAX_NFEV)
+        gain = (res.cost - again.cost) / ctx.sigma ** 2
+        if gain > 0:
+            res = again
+        if gain < SETTLE_CHI2:
+            break
+    return res
+
+
 def _kept_promise(ctx: SelectionContext, state: _State, res: FitResult, promised: float | None) -> bool:
     """Whether a refit is at the noise or reached :data:`PROMISE_KEPT` of its linearised chi^2 drop."""
     if res.ssr / res.n_residuals < 1.5 * ctx.sigma ** 2:
@@ -347,15 +367,19 @@ def _refit(ctx: SelectionContext, state: _State, chosen: list[tuple[str, Effect]
            promised: float | None = None) -> FitResult:
     """The model ``chosen`` from the current solution (warm) and, unless that fit kept its promise
     (:func:`_kept_promise`), also staged from the data with the coefficients at the declared values
-    (fresh), since a large effect can leave the warm start in the wrong basin; the lower cost is kept."""
+    (fresh), since a large effect can leave the warm start in the wrong basin; the lower cost is kept and
+    settled (:func:`settle`)."""
     effs = tuple(e for _, e in chosen)
     warm = ctx.fit_from(state.current, effs, state.start, desc + " (warm)")
     ctx.say(f"  {desc} (warm): rms {1e3 * warm.rms_m:.2f} mm")
-    if _kept_promise(ctx, state, warm, promised):
-        return warm
-    fresh = ctx.fit_fresh(effs, state.start, desc + " (fresh)")
-    ctx.say(f"  {desc} (fresh): rms {1e3 * fresh.rms_m:.2f} mm")
-    return warm if warm.cost <= fresh.cost else fresh
+    if not _kept_promise(ctx, state, warm, promised):
+        fresh = ctx.fit_fresh(effs, state.start, desc + " (fresh)")
+        ctx.say(f"  {desc} (fresh): rms {1e3 * fresh.rms_m:.2f} mm")
+        warm = warm if warm.cost <= fresh.cost else fresh
+    res = settle(ctx, warm, effs, state.start, desc)
+    if res is not warm:
+        ctx.say(f"  {desc} (settled): rms {1e3 * res.rms_m:.2f} mm")
+    return res
 
 
 def _declared_effects(ctx: SelectionContext, state: _State, names: tuple[str, ...]) -> None:

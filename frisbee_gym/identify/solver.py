@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import least_squares
+from threadpoolctl import threadpool_limits
 
 from .problem import Problem
 
@@ -188,6 +189,15 @@ def solve(prob: Problem, *, sigma: float, max_nfev: int, chi2_tol: float, bar=No
     """
     if prob.n_u == 0:
         return SolveOutcome(u=np.zeros(0), nfev=0, njev=0, success=True, message="nothing to fit")
+    # One BLAS thread: the decompositions here are of a few thousand rows by tens of columns, which
+    # threads do not speed up, and on a loaded or oversubscribed host (pytest -n 2, two threads each)
+    # OpenBLAS's threads made them 50x slower (a 960 x 34 SVD: 50 ms against 1 ms); it also takes the
+    # BLAS thread count out of the rounding of every fit.
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _solve(prob, sigma=sigma, max_nfev=max_nfev, chi2_tol=chi2_tol, bar=bar, robust=robust)
+
+
+def _solve(prob: Problem, *, sigma: float, max_nfev: int, chi2_tol: float, bar, robust: bool) -> SolveOutcome:
     jac = _Jacobian(prob, bar)
     ftol = min(max(chi2_tol / max(prob.n_res, 1), 1e-12), 1e-2)
     lo, hi = prob.u_bounds()
