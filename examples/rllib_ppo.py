@@ -20,6 +20,13 @@ with ``--num-envs-per-env-runner N`` gets the native batched env (all N throws i
 call) instead of RLlib's default, a ``SyncVectorEnv`` of N single envs; the native env runs with
 ``autoreset_mode="next_step"``, the autoreset RLlib's env runner expects. ``ArmThrow-v0`` likewise gets
 its native batched env (all N sub-envs' control steps in one compiled call).
+
+Compiling before sampling: the envs' numba kernels compile on their first call in each env runner (minutes
+on a cold cache: ~3 on a loaded 2-core host) unless its numba cache has them. RLlib drops an env runner's
+``sample()`` that takes longer than ``sample_timeout_s`` (60 s) and PPO's ``training_step`` then returns
+without sampling or training, so that iteration's result has no ``env_runners`` entry. :func:`train`
+therefore flies a throwaway copy of the envs in every env runner first, with no timeout, so the kernels
+are compiled (or loaded from the cache) before the first ``sample()``.
 """
 
 from __future__ import annotations
@@ -100,6 +107,34 @@ def build_config(
     )
 
 
+def compile_in_env_runner(env_id: str, env_kwargs: dict[str, Any] | None = None) -> Any:
+    """A function for ``EnvRunnerGroup.foreach_env_runner``: in an env runner, step a throwaway copy of its
+    envs (random actions) until each sub-env has ended one episode, so that every kernel a sample calls
+    is compiled in that process; the runner's own envs, episodes and metrics are left alone. Returns the
+    env steps it took. A nested function, so Ray ships it by value (``examples/`` is not on the env runners'
+    path)."""
+    name, env_config, mode = env_settings(env_id, env_kwargs)
+
+    def compile_kernels(runner: Any) -> int:
+        import gymnasium as gym
+        import numpy as np
+
+        env = gym.make_vec(name, num_envs=runner.num_envs, vectorization_mode=mode, **env_config)
+        try:
+            env.reset(seed=0)
+            ended = np.zeros(env.num_envs, dtype=bool)
+            steps = 0
+            while not ended.all() and steps < 10_000:
+                _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+                ended |= np.asarray(terminated) | np.asarray(truncated)
+                steps += 1
+        finally:
+            env.close()
+        return steps
+
+    return compile_kernels
+
+
 def train(
     env_id: str = FRISBEE,
     *,
@@ -124,17 +159,27 @@ def train(
         env_kwargs=env_kwargs,
         train_batch_size=train_batch_size,
     )
+    from ray.rllib.utils.metrics import ENV_RUNNER_RESULTS, EPISODE_RETURN_MEAN, NUM_ENV_STEPS_SAMPLED
+
     algo = config.build_algo()
     records = []
     try:
+        # compile the kernels in every remote env runner before the first sample() (no timeout here; see
+        # the module's docstring); with no remote runners the local one samples, without a timeout
+        algo.env_runner_group.foreach_env_runner(compile_in_env_runner(env_id, env_kwargs), local_env_runner=False)
         for i in range(iterations):
             t0 = time.perf_counter()
             result = algo.train()
-            runners = result["env_runners"]
+            if ENV_RUNNER_RESULTS not in result:
+                raise RuntimeError(
+                    f"iteration {i + 1} sampled nothing: no env runner's sample() returned within "
+                    f"sample_timeout_s = {config.sample_timeout_s} s, so RLlib dropped them and skipped the update"
+                )
+            runners = result[ENV_RUNNER_RESULTS]
             rec = dict(
                 iteration=i + 1,
-                episode_return_mean=float(runners.get("episode_return_mean", float("nan"))),
-                env_steps=int(runners.get("num_env_steps_sampled", 0)),
+                episode_return_mean=float(runners.get(EPISODE_RETURN_MEAN, float("nan"))),
+                env_steps=int(runners.get(NUM_ENV_STEPS_SAMPLED, 0)),
                 seconds=time.perf_counter() - t0,
             )
             records.append(rec)

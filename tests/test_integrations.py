@@ -83,10 +83,6 @@ def local_ray():
     ray.shutdown()
 
 
-@pytest.mark.xfail(strict=False,
-                   reason="measured 2026-12-17 with ray 2.61.0 in the RL-stacks venv: algo.train()'s result for "
-                   "FrisbeeThrow-v0 has no 'env_runners' key (examples/rllib_ppo.py line 133), while the arm "
-                   "example and the env-runner tests pass; cause not found yet")
 def test_rllib_ppo_example_improves_the_reward(local_ray):
     import rllib_ppo
 
