@@ -199,10 +199,6 @@ def test_the_spin_phase_turns_offset_and_axes_together():
         ImuMount(offset=(0.5, 0.0, 0.0))
 
 
-@pytest.mark.xfail(np.lib.NumpyVersion(np.__version__) >= "2.0.0", strict=False,
-                   reason="measured 2026-12-17 on numpy 2.4.6, this host: the one-start fit ends at chi^2/dof 9.4e4 "
-                   "(1.2 on numpy 1.26): a single phase start picks its basin by round-off; more phase starts "
-                   "(n_phases, 5 of 12 reach the minimum on 1.26) are the fix, not yet measured there")
 def test_the_fit_recovers_a_planted_board_and_period_within_3_std():
     # a log made with the fit's own row timing (the IMU read half a sample late, smooth in the period);
     # noise like the real logs' rest; the start 2-10 % off in the release and the period, the phase 0.15 rad

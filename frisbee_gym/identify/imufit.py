@@ -34,6 +34,7 @@ from frisbee_gym.physics.frames import quat_to_matrix
 
 from .imu import FlightStart, ImuMount, LogTiming, noise_correlation, predict_rows, rest_noise
 from .sensorlog import SensorFlight, SensorSpec
+from .solver import one_blas_thread
 
 LANDING_M = 0.05  # m: the height at the impact is known to half a row of descent (3 m/s x 6 ms) and a disc's radius
 RELEASE_NAMES = ("speed", "spin", "pitch", "roll", "aoa", "height", "wobble_x", "wobble_y")
@@ -219,9 +220,10 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
     horizons = [r0 + h for h in horizon_rows if r0 + h < r1 + 1] + [r1 + 1]
 
     def solve(fun, z, zl, zh):
-        for h in horizons:
-            res = least_squares(fun, z, bounds=(zl, zh), max_nfev=max_nfev, args=(h,))
-            z = res.x
+        with one_blas_thread():
+            for h in horizons:
+                res = least_squares(fun, z, bounds=(zl, zh), max_nfev=max_nfev, args=(h,))
+                z = res.x
         return res
 
     # stage 1: what the spin angle and the board's direction leave alone (|a_xy|, az, |g_xy|, gz, p)

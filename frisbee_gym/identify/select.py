@@ -335,6 +335,7 @@ def declared_fit(ctx: SelectionContext) -> FitResult:
     for dvz in VZ_STARTS[1:]:
         again = replace(first, initial_thesis=with_vertical_speed(first.initial_thesis, dvz))
         fits.append(ctx.fit_from(again, (), {}, f"declared model, vz {dvz:+g} m/s"))
+        ctx.say(f"  declared model, vz {dvz:+g} m/s: rms {1e3 * fits[-1].rms_m:.2f} mm, {fits[-1].message}")
     low = min(r.cost for r in fits)
     res = next(r for r in fits if r.cost <= low * (1 + 1e-9))
     ctx.say(f"declared model: rms {1e3 * res.rms_m:.2f} mm from {len(fits)} starts (the staged one: "

@@ -172,6 +172,14 @@ def _polish(prob: Problem, jac: _Jacobian, stage: _Stage, sigma: float, chi2_tol
     return SolveOutcome(u=u, nfev=stage.nfev + sol.nfev, njev=jac.calls, success=success, message=message)
 
 
+def one_blas_thread():
+    """A context in which BLAS and LAPACK run on one thread. The fits' decompositions are of a few
+    thousand rows by tens of columns, which threads do not speed up, and on a loaded or oversubscribed
+    host (pytest -n 2, two threads each) OpenBLAS's threads made them 50x slower (a 960 x 34 SVD: 50 ms
+    against 1 ms); one thread also takes the BLAS thread count out of the rounding of every fit."""
+    return threadpool_limits(limits=1, user_api="blas")
+
+
 def solve(prob: Problem, *, sigma: float, max_nfev: int, chi2_tol: float, bar=None, robust: bool = True
           ) -> SolveOutcome:
     """Minimise the problem's residuals from u = 0 (its start), as the module docstring says.
@@ -189,11 +197,7 @@ def solve(prob: Problem, *, sigma: float, max_nfev: int, chi2_tol: float, bar=No
     """
     if prob.n_u == 0:
         return SolveOutcome(u=np.zeros(0), nfev=0, njev=0, success=True, message="nothing to fit")
-    # One BLAS thread: the decompositions here are of a few thousand rows by tens of columns, which
-    # threads do not speed up, and on a loaded or oversubscribed host (pytest -n 2, two threads each)
-    # OpenBLAS's threads made them 50x slower (a 960 x 34 SVD: 50 ms against 1 ms); it also takes the
-    # BLAS thread count out of the rounding of every fit.
-    with threadpool_limits(limits=1, user_api="blas"):
+    with one_blas_thread():
         return _solve(prob, sigma=sigma, max_nfev=max_nfev, chi2_tol=chi2_tol, bar=bar, robust=robust)
 
 
