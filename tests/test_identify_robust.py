@@ -16,11 +16,11 @@ Noise draws: on the synthetic wind set the wind is found for each of five noise 
 control set nothing is added for any of them. A method that finds the effect on one draw only has not
 found it.
 
-These runs take most of an hour on 2 cores, so they are marked ``robustness`` and left out of the
-default run (``addopts`` in pyproject.toml); ``.ci/run`` runs them as a step of their own
-(``python -m pytest -q -n 2 -m robustness``) and prints their outcome without gating on it: the drives'
-case is a known knife edge (``DRIVES_KNIFE_EDGE``), and the synthetic cases were not yet all measured
-on the final code.
+These runs take most of an hour on 2 cores (the drives' alone 30 minutes under load), so they are
+marked ``robustness`` and left out of the default run (``addopts`` in pyproject.toml). ``.ci/run`` runs
+the round-off cases of the synthetic sets as a step of its own, capped and reported without gating (the
+drives' case is a known knife edge, ``DRIVES_KNIFE_EDGE``); the whole file runs by hand with
+``python -m pytest -q -n 2 -m robustness tests/test_identify_robust.py``.
 """
 
 from __future__ import annotations
@@ -116,12 +116,15 @@ def _one_thread(data: FlightSet, tmp_path: Path, real: bool) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-#: Measured here (2026-12-17): the drives' four-start declared fit ends at 52.3 mm, and at 60.3 mm with the
-#: data perturbed by 1e-9 (the staged start's basin; its three extra starts did not leave it). The two top
-#: views do not fix their vertical release, and the multi-start does not yet find one basin for it: a knife
-#: edge this test makes visible, left open in issue 19.
-DRIVES_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the drives' declared fit lands at 52.3 or 60.3 mm "
-                                      "under a 1e-9 perturbation (measured 2026-12-17)")
+#: Measured here (2026-12-18, numpy 1.26): on the data as read the staged start ends at 60.72 mm and the
+#: declared stage at 60.59 mm (the starts capped at 60 evaluations: 60.59-64.48 mm). With every start
+#: settled to its minimum (tried, not kept for its cost), as read: 60.04 mm staged, 59.89 mm kept;
+#: perturbed by 1e-9: 1407.9 mm staged, 106.0 mm kept. The staged start's continuation over the 6-s
+#: horizon (2, 2.5, ... 4.9 s, each stage capped at 60 evaluations) is where round-off picks the basin;
+#: the vertical-speed starts do not leave a bad one. A knife edge this test makes visible, left open in
+#: issue 19.
+DRIVES_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the drives' staged start, settled, ends at 60.0 mm or "
+                                      "1407.9 mm under a 1e-9 perturbation (measured 2026-12-18)")
 
 
 @pytest.mark.parametrize("name", ["wind", "control", pytest.param("drives", marks=DRIVES_KNIFE_EDGE)])

@@ -330,16 +330,24 @@ def declared_fit(ctx: SelectionContext) -> FitResult:
     speed changed by each of :data:`.initial.VZ_STARTS`; the lowest cost is kept, a tie (within 1e-9)
     going to the earlier start. Where the data see the vertical motion the starts meet again; where they
     do not (a top view), one start alone would pick the basin by round-off."""
-    first = ctx.fit_fresh((), {}, "declared model")
+    first = _logged_start(ctx, ctx.fit_fresh((), {}, "declared model"), "declared model")
     fits = [first]
     for dvz in VZ_STARTS[1:]:
         again = replace(first, initial_thesis=with_vertical_speed(first.initial_thesis, dvz))
-        fits.append(ctx.fit_from(again, (), {}, f"declared model, vz {dvz:+g} m/s"))
-        ctx.say(f"  declared model, vz {dvz:+g} m/s: rms {1e3 * fits[-1].rms_m:.2f} mm, {fits[-1].message}")
+        desc = f"declared model, vz {dvz:+g} m/s"
+        fits.append(_logged_start(ctx, ctx.fit_from(again, (), {}, desc), desc))
     low = min(r.cost for r in fits)
     res = next(r for r in fits if r.cost <= low * (1 + 1e-9))
     ctx.say(f"declared model: rms {1e3 * res.rms_m:.2f} mm from {len(fits)} starts (the staged one: "
             f"{1e3 * first.rms_m:.2f} mm)")
+    return res
+
+
+def _logged_start(ctx: SelectionContext, res: FitResult, desc: str) -> FitResult:
+    """One start of the declared fit, said. Not settled: on long flights (the Magnus sets, the real
+    drives) settling every start multiplied the declared fit's cost several times (the drives' 324 s to
+    1907 s), and it did not remove the drives' knife edge, which is in the staged start."""
+    ctx.say(f"  {desc}: rms {1e3 * res.rms_m:.2f} mm, {res.message}")
     return res
 
 
