@@ -344,14 +344,14 @@ def declared_fit(ctx: SelectionContext) -> FitResult:
 
 
 def _logged_start(ctx: SelectionContext, res: FitResult, desc: str) -> FitResult:
-    """One start of the declared fit, said. Not settled: on long flights (the Magnus sets, the real
-    drives) settling every start multiplied the declared fit's cost several times (the drives' 324 s to
-    1907 s), and it did not remove the drives' knife edge, which is in the staged start."""
+    """One start of the declared fit, said (its rms and how it ended). The starts are not settled
+    (:func:`settle`): on long flights that costs several times the declared fit (docs/identify.md)."""
     ctx.say(f"  {desc}: rms {1e3 * res.rms_m:.2f} mm, {res.message}")
     return res
 
 
-def settle(ctx: SelectionContext, res: FitResult, effects, effect_start: dict, desc: str) -> FitResult:
+def settle(ctx: SelectionContext, res: FitResult, effects: tuple[Effect, ...], effect_start: dict,
+           desc: str) -> FitResult:
     """``res`` restarted from its own solution until a restart gains less than :data:`SETTLE_CHI2` in
     chi^2 (at most :data:`SETTLE_RESTARTS` restarts); the lowest cost is kept. Decisions compare minima,
     not the places where two optimiser runs happened to stop."""

@@ -172,7 +172,7 @@ def _polish(prob: Problem, jac: _Jacobian, stage: _Stage, sigma: float, chi2_tol
     return SolveOutcome(u=u, nfev=stage.nfev + sol.nfev, njev=jac.calls, success=success, message=message)
 
 
-def one_blas_thread():
+def one_blas_thread() -> threadpool_limits:
     """A context in which BLAS and LAPACK run on one thread. The fits' decompositions are of a few
     thousand rows by tens of columns, which threads do not speed up, and on a loaded or oversubscribed
     host (pytest -n 2, two threads each) OpenBLAS's threads made them 50x slower (a 960 x 34 SVD: 50 ms
