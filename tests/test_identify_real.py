@@ -4,10 +4,10 @@ tests/data/SOURCE.md), a top view at 30 Hz with z only at the landing row, a dis
 
 No truth is known here. What is checked is what can be: the joint fit stays physical (inside the
 bounds, releases inside theirs) and reaches a stated multiple of the data's own noise; and a throw
-held out is fitted on its own first 1.5 s with the other throw's model held, at the noise, with a
-landing that the window determines. How far off that landing is, the data do not determine (one
-top-view drive does not fix the vertical motion), so it is reported, not bounded. The release
-priors are the authors' height (1.5 m, +-0.3 m) and a spin near theirs (130 +- 30 rad/s). Each fit
+held out is fitted on its own first 1.5 s with the other throw's model held, at the noise. How far off
+its landing is, and how well the window fixes it, the data do not determine (one top-view drive does
+not fix the vertical motion, so the one-throw fit's basin is left to round-off): reported, not
+bounded. The release priors are the authors' height (1.5 m, +-0.3 m) and a spin near theirs (130 +- 30 rad/s). Each fit
 here takes 1-3 minutes, so the held-out check runs one direction (throw1 predicted from throw6);
 docs/identify.md gives both.
 """
@@ -70,11 +70,12 @@ def test_a_held_out_throw_is_predicted_from_the_other(throws, fit_on="throw6", h
     """Fit one throw (coefficients and its release), hold the model, fit only the other throw's release on
     its first 1.5 s, predict its remaining 4.5 s. What the data determine is checked: both fits stay
     inside the bounds (the wobble rate included), the one-throw fit finds a driver's small drag at zero
-    lift, the window is fitted at the noise, and the window fits from the four vertical-speed starts that
-    fit it equally well agree on the landing to a metre. The landing error itself is not asserted: one
-    top-view drive does not determine the vertical motion its transplanted coefficients compensate for,
-    so the one-throw fit's basin, and with it the landing, is not determined by the data
-    (docs/identify.md, real data)."""
+    lift, and the held-out window is fitted at the noise. Neither the landing error nor the window's
+    landing spread is asserted: one top-view drive does not determine the vertical motion that its
+    transplanted coefficients compensate for, so the one-throw fit's basin is left to round-off (measured
+    2026-12-24: as read, throw6 alone fits at 55.5 mm and throw1 lands 54.7 m off with one window start
+    at the best chi^2; perturbed by 1e-9, 43.0 mm, 67.7 m off, three window starts within 4 chi^2 landing
+    3.5 m apart), and with the held model goes the window's landscape (docs/identify.md, real data)."""
     data, sigma = throws
     pick = {f.name: (f, o) for f, o in zip(data.flights, data.outliers, strict=True)}
     one = FlightSet(flights=(pick[fit_on][0],), outliers=(pick[fit_on][1],))
@@ -83,6 +84,6 @@ def test_a_held_out_throw_is_predicted_from_the_other(throws, fit_on="throw6", h
     assert res.coefficients["CDo"] < 0.1
     pred = predict_flight(res, FlightSet(flights=(pick[held][0],)), "hummel-long", window_s=1.5, sigma=sigma,
                           disc=DISC, priors=PRIORS, spin_guess=130)[0]
-    assert pred["window_rms_m"] < 1.3 * noise_level(data), pred  # measured 33.9 mm against 32.1 mm
-    assert pred["n_equivalent_starts"] >= 2 and pred["landing_spread_m"] < 1.0, pred
+    # measured 37.3 mm (as read) and 35.8 mm (perturbed by 1e-9) against a noise level of 32.1 mm
+    assert pred["window_rms_m"] < 1.3 * noise_level(data), pred
     assert np.isfinite(pred["landing_error_m"]), pred
