@@ -121,8 +121,10 @@ def _one_thread(data: FlightSet, tmp_path: Path, real: bool) -> dict:
 #: settled to its minimum (tried, not kept for its cost), as read: 60.04 mm staged, 59.89 mm kept;
 #: perturbed by 1e-9: 1407.9 mm staged, 106.0 mm kept. The staged start's continuation over the 6-s
 #: horizon (2, 2.5, ... 4.9 s, each stage capped at 60 evaluations) is where round-off picks the basin;
-#: the vertical-speed starts do not leave a bad one. A knife edge this test makes visible, left open in
-#: issue 19.
+#: the vertical-speed starts do not leave a bad one. Replayed stage by stage (2026-12-24): the stages to
+#: 4.9 s agree (43.0 / 43.7 mm); the whole-flight stage brings in the landing rows, which the 4.9-s
+#: solutions miss by metres, and its capped fit ends at 60.7 mm or 1407.9 mm (docs/identify.md). A
+#: knife edge this test makes visible, left open in issue 19.
 DRIVES_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the drives' staged start, settled, ends at 60.0 mm or "
                                       "1407.9 mm under a 1e-9 perturbation (measured 2026-12-18)")
 
