@@ -1,6 +1,6 @@
 """ArmThrow-v0 speed against Gymnasium's Reacher-v5, both measured in this run, on this machine.
 
-    python benchmarks/bench_arm.py [--steps 20000] [--num-envs 256] [--actuator muscle|box]
+    python benchmarks/bench_arm.py [--steps 20000] [--num-envs 256] [--actuator muscle|box] [--parallel]
 
 Prints env steps/s of
 * Reacher-v5 (MuJoCo, the anchor), random actions, resets included;
@@ -11,7 +11,8 @@ Prints env steps/s of
 * the same with potential-based shaping on (``shaping=True``: one flight per control step) and
   with the potential observed too (one more flight per reset);
 * the native vector env (``gym.make_vec``, ``--num-envs`` sub-envs, one compiled call per step) under the
-  same uniform random actions, counted in env steps (sub-env steps);
+  same uniform random actions, and under the whole-episode policy, counted in env steps (sub-env
+  steps), and its ratio to the single env under each;
 all interleaved in rounds (each round steps every env, so a drifting load hits all alike), and the
 ratios to the anchor, plus the cost of one evaluation of the arm's equations (mass matrix,
 forcing and the 6x6 solve) and of one 5 ms env step's integration.
@@ -28,21 +29,27 @@ from tqdm import tqdm
 
 
 class _VecRunner:
-    """The native vector env (NEXT_STEP autoreset) under uniform random actions; env steps = N per call."""
+    """The native vector env (NEXT_STEP autoreset); env steps = N per call. ``whole=False``: uniform random
+    actions; ``whole=True``: the whole-episode policy (excitations uniform in [-0.3, 0.3], release at the
+    first step at or after t = 0, read from the sub-envs' own clocks, ``info["t"]``)."""
 
-    def __init__(self, num_envs: int, rng) -> None:
+    def __init__(self, num_envs: int, rng, whole: bool = False, parallel: bool = False) -> None:
         from frisbee_gym.envs.arm_vector import ArmThrowVectorEnv
 
-        self.env = ArmThrowVectorEnv(num_envs)
-        self.n, self.rng, self.seconds, self.steps = num_envs, rng, 0.0, 0
-        self.env.reset(seed=0)
+        self.env = ArmThrowVectorEnv(num_envs, parallel=parallel)
+        self.n, self.rng, self.whole, self.seconds, self.steps = num_envs, rng, whole, 0.0, 0
+        self.t = self.env.reset(seed=0)[1]["t"]
 
     def run(self, n: int) -> float:
         calls = max(1, n // self.n)
-        acts = self.rng.uniform(-1.0, 1.0, (calls, self.n, 7)).astype(np.float32)  # drawn before the clock
+        lim = 0.3 if self.whole else 1.0
+        acts = self.rng.uniform(-lim, lim, (calls, self.n, 7)).astype(np.float32)  # drawn before the clock
         t0 = time.perf_counter()
         for k in range(calls):
-            self.env.step(acts[k])
+            a = acts[k]
+            if self.whole:
+                a[:, 6] = np.where(self.t >= -1e-9, 1.0, -1.0)
+            self.t = self.env.step(a)[4]["t"]
         dt = time.perf_counter() - t0
         self.seconds += dt
         self.steps += calls * self.n
@@ -75,12 +82,14 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=10, help="interleaved rounds (the load drifts)")
     ap.add_argument("--num-envs", type=int, default=256, help="sub-envs of the native vector env (default 256)")
     ap.add_argument("--actuator", default="muscle", choices=("muscle", "box"), help="ArmThrow-v0's actuator")
+    ap.add_argument("--parallel", action="store_true", help="the vector env's kernels over all cores (prange)")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
 
     import frisbee_gym  # noqa: F401
     from frisbee_gym.arm import _generated_arm as gen
     from frisbee_gym.arm import model as m
+    from frisbee_gym.arm.fast_dynamics import eval_mf_fast
 
     kw = {"actuator": args.actuator}
     arm = gym.make("ArmThrow-v0", **kw).unwrapped
@@ -92,9 +101,11 @@ def main() -> None:
         a[6] = -1.0
         return a
 
-    def release_at_zero():
+    whole_env = gym.make("ArmThrow-v0", **kw).unwrapped
+
+    def release_at_zero():  # the env's own clock (a public attribute would do as well as info["t"])
         a = rng.uniform(-0.3, 0.3, 7).astype(np.float32)
-        a[6] = 1.0 if arm._t >= -1e-9 else -1.0
+        a[6] = 1.0 if whole_env._t >= -1e-9 else -1.0
         return a
 
     def uniform():  # drawn like Reacher's actions (not with Box.sample, whose ~10 us would be charged to the env)
@@ -103,12 +114,14 @@ def main() -> None:
     runners = {
         "Reacher-v5 (anchor)": _Runner(reacher, lambda: rng.uniform(ra.low, ra.high).astype(np.float32)),
         "ArmThrow-v0 control steps": _Runner(arm, no_release),
-        "ArmThrow-v0 whole episodes": _Runner(gym.make("ArmThrow-v0", **kw).unwrapped, release_at_zero),
+        "ArmThrow-v0 whole episodes": _Runner(whole_env, release_at_zero),
         "ArmThrow-v0 uniform random": _Runner(gym.make("ArmThrow-v0", **kw).unwrapped, uniform),
         "  same, shaping": _Runner(gym.make("ArmThrow-v0", shaping=True, **kw).unwrapped, uniform),
         "  same, shaping + potential": _Runner(gym.make("ArmThrow-v0", shaping=True, observe_potential=True,
                                                         **kw).unwrapped, uniform),
-        f"  vector env, N = {args.num_envs}": _VecRunner(args.num_envs, rng),
+        f"  vector env, N = {args.num_envs}": _VecRunner(args.num_envs, rng, parallel=args.parallel),
+        f"vector env, N = {args.num_envs}, whole episodes": _VecRunner(args.num_envs, rng, whole=True,
+                                                                          parallel=args.parallel),
     }
     for r in runners.values():  # warm up (numba loads its cache or compiles); not timed
         r.run(200 if not isinstance(r, _VecRunner) else 2 * r.n)
@@ -128,6 +141,12 @@ def main() -> None:
         rate = r.steps / r.seconds
         ratios = np.array(per_round[k]) / np.array(per_round["Reacher-v5 (anchor)"])
         print(f"{k:30s} {rate:10.0f} steps/s   {rate / r_rate:.2f}x   [{ratios.min():.2f}-{ratios.max():.2f}]")
+    for single, vec in (("ArmThrow-v0 uniform random", f"  vector env, N = {args.num_envs}"),
+                        ("ArmThrow-v0 whole episodes", f"vector env, N = {args.num_envs}, whole episodes")):
+        rs, rv = runners[single], runners[vec]
+        per = np.array(per_round[vec]) / np.array(per_round[single])
+        print(f"vector / single ({single[12:]}): {(rv.steps / rv.seconds) / (rs.steps / rs.seconds):.2f}x "
+              f"[{per.min():.2f}-{per.max():.2f}]")
 
     q = np.radians([50.0, 33.0, 20.0, 60.0, 80.0, 5.0])
     u = np.full(6, 2.0)
@@ -136,10 +155,13 @@ def main() -> None:
     M = np.empty((6, 6))
     F = np.empty(6)
     n = 20000
-    t0 = time.perf_counter()
-    for _ in range(n):
-        gen.eval_mf(q, u, tor, tau, m.DISC_PARAMS, M, F)
-    t_eval_py = (time.perf_counter() - t0) / n
+    t_eval_py = {}
+    for name, fn in (("generated eval_mf", gen.eval_mf), ("eval_mf_fast (the step's)", eval_mf_fast)):
+        fn(q, u, tor, tau, m.DISC_PARAMS, M, F)
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn(q, u, tor, tau, m.DISC_PARAMS, M, F)
+        t_eval_py[name] = (time.perf_counter() - t0) / n
     y = np.concatenate([q, u, [0.0]])
     p = arm.torso
     t0 = time.perf_counter()
@@ -147,7 +169,8 @@ def main() -> None:
         m.rk4(y, -0.1, 0.005, arm.n_substeps, tau, m.DISC_PARAMS, p.x, p.c, p.n)
     t_step = (time.perf_counter() - t0) / (n // 10)
     evals = 4 * arm.n_substeps
-    print(f"eval_mf called from Python      {t_eval_py * 1e6:8.2f} us (includes numba dispatch)")
+    for name, t in t_eval_py.items():
+        print(f"{name} called from Python: {t * 1e6:8.2f} us (includes numba's dispatch, about 0.3 us)")
     print(f"one 5 ms step: RK4 x {arm.n_substeps} substeps = {evals} evaluations incl. torso and 6x6 "
           f"Cholesky solve: {t_step * 1e6:.1f} us, {t_step / evals * 1e6:.2f} us per evaluation")
 

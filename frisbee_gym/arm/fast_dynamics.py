@@ -191,6 +191,18 @@ def _body(M, F, n, m, C, Jw, R, I6, w, al, acom, B, IB):
                         + ix * B[0, i] + iy * B[1, i] + iz * B[2, i])
 
 
+@njit_cached(nogil=True, inline="always")
+def _segment(M, F, n, m, I6, R, w, al, a_in, d_com, d_next, C, Pj, Jw, B, IB):
+    """One body of the chain: its terms added to ``M``, ``F`` (:func:`_body`; its centre of mass at ``d_com``
+    from its proximal point, whose partial velocities are ``Pj`` and bias acceleration ``a_in``), then the
+    proximal point carried to the next one at ``d_next`` (``Pj`` in place). Returns that point's bias
+    acceleration."""
+    _jv(C, Pj, Jw, n, d_com)
+    _body(M, F, n, m, C, Jw, R, I6, w, al, _point_acc(a_in, al, w, d_com), B, IB)
+    _jv(Pj, Pj, Jw, n, d_next)
+    return _point_acc(a_in, al, w, d_next)
+
+
 @njit_cached(nogil=True)
 def _hand_with_disc(dp):
     """Mass, centre of mass (hand axes) and inertia about it (I6) of the hand and the disc together."""
@@ -323,44 +335,20 @@ def eval_mf_fast_into(q, u, tor, tau, dp, M, F, S):
 
     # points and bodies, outwards from the IJ (whose partial velocities are zero, as the sternum's)
     a_st = _point_acc((tor[15], tor[16], tor[17]), alt, wt, _mat_vec(Rt, P.IJST))
-    # clavicle
-    d = _scale(P.LCLAV * P.CLAVCENTER, Rc[0])
+    # clavicle, scapula, humerus, ulna, radius: each body's terms, then its proximal point carried on
     for kk in range(3):
         for j in range(6):
             Pj[kk, j] = 0.0
-    _jv(C, Pj, Jc, 2, d)
-    _body(M, F, 2, P.MASS_CLAV, C, Jc, Rc, _I_CLAV, wc, alc, _point_acc(a_st, alc, wc, d), B, IB)
-    d = _scale(P.LCLAV, Rc[0])
-    a_ac = _point_acc(a_st, alc, wc, d)
-    _jv(Pj, Pj, Jc, 2, d)
-    # scapula
-    d = _mat_vec(Rs, P.SCAP_COM)
-    _jv(C, Pj, Js, 2, d)
-    _body(M, F, 2, P.MASS_SCAP, C, Js, Rs, _I_SCAP, ws, als, _point_acc(a_ac, als, ws, d), B, IB)
-    d = _mat_vec(Rs, P.ACHH)
-    a_hh = _point_acc(a_ac, als, ws, d)
-    _jv(Pj, Pj, Js, 2, d)
-    # humerus
-    d = _scale(P.LHUM * P.HUMCENTER, Rh[0])
-    _jv(C, Pj, E, 3, d)
-    _body(M, F, 3, P.MASS_HUMER, C, E, Rh, _I_HUM, wh, alh, _point_acc(a_hh, alh, wh, d), B, IB)
-    d = _scale(P.LHUM, Rh[0])
-    a_el = _point_acc(a_hh, alh, wh, d)
-    _jv(Pj, Pj, E, 3, d)
-    # ulna
-    d = _scale(P.LULNA * P.ULNACENTER, Ru[0])
-    _jv(C, Pj, E, 4, d)
-    _body(M, F, 4, P.MASS_ULNA, C, E, Ru, _I_ULNA, wu, alu, _point_acc(a_el, alu, wu, d), B, IB)
-    d = _scale(P.LEAXIS, Ru[2])
-    a_pr = _point_acc(a_el, alu, wu, d)
-    _jv(Pj, Pj, E, 4, d)
-    # radius
-    d = _scale(P.LRAD * P.RADCENTER, Rr[0])
-    _jv(C, Pj, E, 5, d)
-    _body(M, F, 5, P.MASS_RADIUS, C, E, Rr, _I_RAD, wr, alr, _point_acc(a_pr, alr, wr, d), B, IB)
-    d = _scale(P.LRAD, Rr[0])
-    a_wr = _point_acc(a_pr, alr, wr, d)
-    _jv(Pj, Pj, E, 5, d)
+    a_ac = _segment(M, F, 2, P.MASS_CLAV, _I_CLAV, Rc, wc, alc, a_st, _scale(P.LCLAV * P.CLAVCENTER, Rc[0]),
+                    _scale(P.LCLAV, Rc[0]), C, Pj, Jc, B, IB)
+    a_hh = _segment(M, F, 2, P.MASS_SCAP, _I_SCAP, Rs, ws, als, a_ac, _mat_vec(Rs, P.SCAP_COM),
+                    _mat_vec(Rs, P.ACHH), C, Pj, Js, B, IB)
+    a_el = _segment(M, F, 3, P.MASS_HUMER, _I_HUM, Rh, wh, alh, a_hh, _scale(P.LHUM * P.HUMCENTER, Rh[0]),
+                    _scale(P.LHUM, Rh[0]), C, Pj, E, B, IB)
+    a_pr = _segment(M, F, 4, P.MASS_ULNA, _I_ULNA, Ru, wu, alu, a_el, _scale(P.LULNA * P.ULNACENTER, Ru[0]),
+                    _scale(P.LEAXIS, Ru[2]), C, Pj, E, B, IB)
+    a_wr = _segment(M, F, 5, P.MASS_RADIUS, _I_RAD, Rr, wr, alr, a_pr, _scale(P.LRAD * P.RADCENTER, Rr[0]),
+                    _scale(P.LRAD, Rr[0]), C, Pj, E, B, IB)
     # hand with the disc
     mhd, chd, ihd = _hand_with_disc(dp)
     d = _mat_vec(Rd, chd)
