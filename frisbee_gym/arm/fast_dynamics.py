@@ -192,6 +192,13 @@ def _body(M, F, n, m, C, Jw, R, I6, w, al, acom, B, IB):
 
 
 @njit_cached(nogil=True, inline="always")
+def _turn(rate, ax, w, al):
+    """A rotation at ``rate`` about the axis ``ax`` fixed in the frame turning at ``w``: the child's angular
+    velocity ``w + rate ax`` and bias angular acceleration ``al + rate (w x ax)``."""
+    return _axpy(rate, ax, w), _axpy(rate, _cross(w, ax), al)
+
+
+@njit_cached(nogil=True, inline="always")
 def _segment(M, F, n, m, I6, R, w, al, a_in, d_com, d_next, C, Pj, Jw, B, IB):
     """One body of the chain: its terms added to ``M``, ``F`` (:func:`_body`; its centre of mass at ``d_com``
     from its proximal point, whose partial velocities are ``Pj`` and bias acceleration ``a_in``), then the
@@ -272,10 +279,8 @@ def eval_mf_fast_into(q, u, tor, tau, dp, M, F, S):
     e2 = Rc[1]
     Rc = _rot_y(Rc, math.cos(th2), math.sin(th2))
     Rc = _rot_x(Rc, _C3, _S3)
-    alc = _axpy(r1, _cross(wt, e1), alt)
-    wc = _axpy(r1, e1, wt)
-    alc = _axpy(r2, _cross(wc, e2), alc)
-    wc = _axpy(r2, e2, wc)
+    wc, alc = _turn(r1, e1, wt, alt)
+    wc, alc = _turn(r2, e2, wc, alc)
     for j in range(2):
         for k in range(3):
             Jc[k, j] = _G1[j] * e1[k] + _G2[j] * e2[k]
@@ -284,8 +289,7 @@ def eval_mf_fast_into(q, u, tor, tau, dp, M, F, S):
     e5 = Rs[1]
     Rs = _rot_y(Rs, math.cos(th5), math.sin(th5))
     Rs = _rot_x(Rs, _C6, _S6)
-    als = _axpy(r5, _cross(wt, e5), alt)
-    ws = _axpy(r5, e5, wt)
+    ws, als = _turn(r5, e5, wt, alt)
     for j in range(2):
         for k in range(3):
             Js[k, j] = _G5[j] * e5[k]
@@ -301,16 +305,12 @@ def eval_mf_fast_into(q, u, tor, tau, dp, M, F, S):
     Rh = _rot_y(Rh, cb, sb)
     ax2 = Rh[0]
     Rh = _rot_x(Rh, cc, sc)
-    alh = _axpy(u0, _cross(wt, ax0), alt)
-    wh = _axpy(u0, ax0, wt)
-    alh = _axpy(u1, _cross(wh, ax1), alh)
-    wh = _axpy(u1, ax1, wh)
-    alh = _axpy(u[2], _cross(wh, ax2), alh)
-    wh = _axpy(u[2], ax2, wh)
+    wh, alh = _turn(u0, ax0, wt, alt)
+    wh, alh = _turn(u1, ax1, wh, alh)
+    wh, alh = _turn(u[2], ax2, wh, alh)
     ax3 = Rh[2]
     Ru = _rot_z(Rh, math.cos(q[3]), math.sin(q[3]))
-    alu = _axpy(u[3], _cross(wh, ax3), alh)
-    wu = _axpy(u[3], ax3, wh)
+    wu, alu = _turn(u[3], ax3, wh, alh)
     ax4 = _lin2(_PX, Ru[0], _PZ, Ru[2])
     c = math.cos(q[4])
     s = math.sin(q[4])
@@ -319,12 +319,10 @@ def eval_mf_fast_into(q, u, tor, tau, dp, M, F, S):
     Rr = (_mat_vec(Ru, (c + k * _PX * _PX, s * _PZ, k * _PX * _PZ)),
           _mat_vec(Ru, (-s * _PZ, c, s * _PX)),
           _mat_vec(Ru, (k * _PX * _PZ, -s * _PX, c + k * _PZ * _PZ)))
-    alr = _axpy(u[4], _cross(wu, ax4), alu)
-    wr = _axpy(u[4], ax4, wu)
+    wr, alr = _turn(u[4], ax4, wu, alu)
     ax5 = Rr[2]
     Rd = _rot_z(Rr, math.cos(q[5]), math.sin(q[5]))
-    ald = _axpy(u[5], _cross(wr, ax5), alr)
-    wd = _axpy(u[5], ax5, wr)
+    wd, ald = _turn(u[5], ax5, wr, alr)
     for kk in range(3):
         E[kk, 0] = ax0[kk]
         E[kk, 1] = ax1[kk]
