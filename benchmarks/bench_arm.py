@@ -164,13 +164,14 @@ def main() -> None:
         t_eval_py[name] = (time.perf_counter() - t0) / n
     y = np.concatenate([q, u, [0.0]])
     p = arm.torso
+    m.rk4(y, -0.1, 0.005, arm.n_substeps, tau, m.DISC_PARAMS, p.x, p.c, p.n)  # compiled or loaded: not timed
     t0 = time.perf_counter()
     for _ in range(n // 10):
         m.rk4(y, -0.1, 0.005, arm.n_substeps, tau, m.DISC_PARAMS, p.x, p.c, p.n)
     t_step = (time.perf_counter() - t0) / (n // 10)
     evals = 4 * arm.n_substeps
     for name, t in t_eval_py.items():
-        print(f"{name} called from Python: {t * 1e6:8.2f} us (includes numba's dispatch, about 0.3 us)")
+        print(f"{name} called from Python: {t * 1e6:8.2f} us (numba's dispatch from Python included)")
     print(f"one 5 ms step: RK4 x {arm.n_substeps} substeps = {evals} evaluations incl. torso and 6x6 "
           f"Cholesky solve: {t_step * 1e6:.1f} us, {t_step / evals * 1e6:.2f} us per evaluation")
 
