@@ -1,13 +1,14 @@
-"""The hand-written TMT dynamics (frisbee_gym.arm.fast_dynamics) against the generated Kane code."""
+"""Two formulations of the arm's equations of motion that must agree: the hand-written TMT code of
+frisbee_gym.arm.fast_dynamics (what the integrators call) and the generated Kane code
+(frisbee_gym.arm.model.mass_forcing): the mass matrix M and the forcing F of M u' = F."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from frisbee_gym.arm import _generated_arm as gen
 from frisbee_gym.arm import params as P
 from frisbee_gym.arm.fast_dynamics import eval_mf_fast, eval_mf_fast_into, scratch
-from frisbee_gym.arm.model import DISC_PARAMS, torso_vector
+from frisbee_gym.arm.model import DISC_PARAMS, mass_forcing, torso_vector
 
 _Q_LO = np.radians([-60.0, -40.0, -60.0, 0.0, 0.0, -70.0])  # away from theta8 = +-90 deg
 _Q_HI = np.radians([140.0, 80.0, 90.0, 150.0, 180.0, 80.0])
@@ -22,9 +23,8 @@ def _random_state(rng):
 
 
 def _both(q, u, tor, tau, dp):
-    M0, F0 = np.empty((6, 6)), np.empty(6)
+    M0, F0 = mass_forcing(q, u, tor, tau, dp)
     M1, F1 = np.full((6, 6), np.nan), np.full(6, np.nan)  # every entry must be written
-    gen.eval_mf(q, u, tor, tau, dp, M0, F0)
     eval_mf_fast(q, u, tor, tau, dp, M1, F1)
     return M0, F0, M1, F1
 
@@ -34,6 +34,8 @@ def _rel(a, b):
 
 
 def test_fast_matches_generated_kane_on_random_states():
+    """At 300 random states (torso motion, joint rates to 30 rad/s, torques to 50 N m) M and F agree to
+    1e-11 of their largest entries, and M is symmetric positive definite (a mass matrix)."""
     rng = np.random.default_rng(12)
     worst_m = worst_f = 0.0
     for _ in range(300):
@@ -62,6 +64,7 @@ def test_fast_matches_generated_kane_with_other_grips_and_discs():
 
 
 def test_scratch_variant_is_the_same_function():
+    """The caller-owned scratch gives the same numbers bit for bit, and no entry is read before written."""
     rng = np.random.default_rng(14)
     S = scratch()
     S[:] = np.nan  # nothing may be read before it is written
