@@ -47,6 +47,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from frisbee_gym.arm.fast_dynamics import SCRATCH_SHAPE
 from frisbee_gym.arm.model import _deriv, shoulder_map
 from frisbee_gym.physics.jit import njit_cached
 
@@ -238,11 +239,11 @@ def joint_rates_into(q, u, B, rate):
 
 
 @njit_cached(nogil=True)
-def _muscle_deriv(t, s, y, a0, ex, mp, dp, px, pc, pn, buf, tor, M, F, B, act, rate, tau, dy):
+def _muscle_deriv(t, s, y, a0, ex, mp, dp, px, pc, pn, buf, tor, M, F, B, act, rate, tau, dy, S):
     activation_at(a0, ex, s, mp, act)
     joint_rates_into(y[0:6], y[6:12], B, rate)
     muscle_torque(act, rate, mp, tau)
-    return _deriv(t, y, tau, dp, px, pc, pn, buf, tor, M, F, B, dy)
+    return _deriv(t, y, tau, dp, px, pc, pn, buf, tor, M, F, B, dy, S)
 
 
 @njit_cached(nogil=True)
@@ -256,23 +257,24 @@ def rk4_muscle_into(y, t, dt, n_sub, a0, ex, mp, dp, px, pc, pn, buf, tor, M, F,
     into ``yc``; ``act``, ``rate``, ``tau`` (12,), (6,), (6,) are scratch.
     """
     h = dt / n_sub
+    S = np.empty(SCRATCH_SHAPE)  # the dynamics' scratch, one per step
     for i in range(13):
         yc[i] = y[i]
     tc = t
     s = 0.0
     for _ in range(n_sub):
-        _muscle_deriv(tc, s, yc, a0, ex, mp, dp, px, pc, pn, buf, tor, M, F, B, act, rate, tau, k1)
+        _muscle_deriv(tc, s, yc, a0, ex, mp, dp, px, pc, pn, buf, tor, M, F, B, act, rate, tau, k1, S)
         for i in range(13):
             yt[i] = yc[i] + 0.5 * h * k1[i]
         _muscle_deriv(tc + 0.5 * h, s + 0.5 * h, yt, a0, ex, mp, dp, px, pc, pn, buf, tor, M, F, B, act, rate,
-                      tau, k2)
+                      tau, k2, S)
         for i in range(13):
             yt[i] = yc[i] + 0.5 * h * k2[i]
         _muscle_deriv(tc + 0.5 * h, s + 0.5 * h, yt, a0, ex, mp, dp, px, pc, pn, buf, tor, M, F, B, act, rate,
-                      tau, k3)
+                      tau, k3, S)
         for i in range(13):
             yt[i] = yc[i] + h * k3[i]
-        _muscle_deriv(tc + h, s + h, yt, a0, ex, mp, dp, px, pc, pn, buf, tor, M, F, B, act, rate, tau, k4)
+        _muscle_deriv(tc + h, s + h, yt, a0, ex, mp, dp, px, pc, pn, buf, tor, M, F, B, act, rate, tau, k4, S)
         for i in range(13):
             yc[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         tc += h

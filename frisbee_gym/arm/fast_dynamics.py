@@ -60,6 +60,8 @@ _I_HUM = (P.IHUM[0], P.IHUM[1], P.IHUM[2], 0.0, 0.0, 0.0)
 _I_ULNA = (P.IULNA[0], P.IULNA[1], P.IULNA[2], 0.0, 0.0, 0.0)
 _I_RAD = (P.IRAD[0], P.IRAD[1], P.IRAD[2], 0.0, 0.0, 0.0)
 _R_HAND = P.LHAND * P.HANDCENTER  # hand centre of mass on x_D
+#: the clavicle's and scapula's angles from the humerus's (one home: params.shoulder_complex_angles), compiled
+_shoulder_complex_angles = njit_cached(nogil=True, inline="always")(P.shoulder_complex_angles)
 
 
 @njit_cached(nogil=True)
@@ -261,15 +263,8 @@ def eval_mf_fast_into(q, u, tor, tau, dp, M, F, S):
     wt = _mat_vec(Rt, (tor[3], tor[4], tor[5]))
     alt = _mat_vec(Rt, (tor[6], tor[7], tor[8]))
 
-    # shoulder complex (params.shoulder_complex_angles and its rate regressions)
-    d7 = q[0] - P.REF_THETA7
-    d8 = q[1] - P.REF_THETA8
-    d1 = P.CP_HY * d7 + P.CP_HZ * d8
-    d2 = P.CE_HY * d7 + P.CE_HZ * d8
-    d5 = P.SL_HY * d7 + P.SL_HZ * d8 + P.SL_CY * d1 - P.SL_CZ * d2
-    th1 = P.THETA1_0 + d1
-    th2 = P.THETA2_0 + d2
-    th5 = P.THETA5_0 + d5
+    # shoulder complex (App. C regressions) and its rates
+    th1, th2, _, _, th5, _ = _shoulder_complex_angles(q[0], q[1])
     r1 = _G1[0] * u0 + _G1[1] * u1
     r2 = _G2[0] * u0 + _G2[1] * u1
     r5 = _G5[0] * u0 + _G5[1] * u1

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from frisbee_gym.arm import _generated_arm as gen
-from frisbee_gym.arm.fast_dynamics import eval_mf_fast
+from frisbee_gym.arm.fast_dynamics import SCRATCH_SHAPE, eval_mf_fast_into
 from frisbee_gym.arm.kinematics import Profile, torso_profile, torso_state
 from frisbee_gym.arm.params import disc_params
 from frisbee_gym.physics.jit import njit_cached
@@ -86,12 +86,13 @@ def shoulder_map(q, B):
 
 
 @njit_cached(nogil=True)
-def _deriv(t, y, tau, dp, px, pc, pn, buf, tor, M, F, B, dy):
-    """dy/dt of y = (q, u, work); work' = joint power."""
+def _deriv(t, y, tau, dp, px, pc, pn, buf, tor, M, F, B, dy, S):
+    """dy/dt of y = (q, u, work); work' = joint power. ``S``: the dynamics' scratch
+    (:data:`frisbee_gym.arm.fast_dynamics.SCRATCH_SHAPE`)."""
     torso_state(t, px, pc, pn, buf, tor)
     q = y[0:6]
     u = y[6:12]
-    eval_mf_fast(q, u, tor, tau, dp, M, F)
+    eval_mf_fast_into(q, u, tor, tau, dp, M, F, S)
     ok = _cholesky_solve(M, F, dy[6:12])
     for i in range(6):
         dy[i] = u[i]
@@ -120,20 +121,21 @@ def rk4_into(y, t, dt, n_sub, tau, dp, px, pc, pn, buf, tor, M, F, B, k1, k2, k3
     ``k1..k4, yt`` (13,). ``yc`` may be ``y`` itself (``y`` is read once, at the start).
     """
     h = dt / n_sub
+    S = np.empty(SCRATCH_SHAPE)  # one per step, shared by its evaluations
     for i in range(13):
         yc[i] = y[i]
     tc = t
     for _ in range(n_sub):
-        _deriv(tc, yc, tau, dp, px, pc, pn, buf, tor, M, F, B, k1)
+        _deriv(tc, yc, tau, dp, px, pc, pn, buf, tor, M, F, B, k1, S)
         for i in range(13):
             yt[i] = yc[i] + 0.5 * h * k1[i]
-        _deriv(tc + 0.5 * h, yt, tau, dp, px, pc, pn, buf, tor, M, F, B, k2)
+        _deriv(tc + 0.5 * h, yt, tau, dp, px, pc, pn, buf, tor, M, F, B, k2, S)
         for i in range(13):
             yt[i] = yc[i] + 0.5 * h * k2[i]
-        _deriv(tc + 0.5 * h, yt, tau, dp, px, pc, pn, buf, tor, M, F, B, k3)
+        _deriv(tc + 0.5 * h, yt, tau, dp, px, pc, pn, buf, tor, M, F, B, k3, S)
         for i in range(13):
             yt[i] = yc[i] + h * k3[i]
-        _deriv(tc + h, yt, tau, dp, px, pc, pn, buf, tor, M, F, B, k4)
+        _deriv(tc + h, yt, tau, dp, px, pc, pn, buf, tor, M, F, B, k4, S)
         for i in range(13):
             yc[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
         tc += h
