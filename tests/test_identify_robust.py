@@ -16,11 +16,12 @@ Noise draws: on the synthetic wind set the wind is found for each of five noise 
 control set nothing is added for any of them. A method that finds the effect on one draw only has not
 found it.
 
-These runs take most of an hour on 2 cores (the drives' alone 30 minutes under load), so they are
-marked ``robustness`` and left out of the default run (``addopts`` in pyproject.toml). ``.ci/run`` runs
-the round-off cases of the synthetic sets as a step of its own, capped and reported without gating (the
-drives' case is a known knife edge, ``DRIVES_KNIFE_EDGE``); the whole file runs by hand with
-``python -m pytest -q -n 2 -m robustness tests/test_identify_robust.py``.
+These runs take most of an hour of CPU on 2 cores, so they are marked ``robustness`` and left out of the
+default run (``addopts`` in pyproject.toml). ``.ci/run`` runs the round-off cases (the three sets, each
+variant a test of its own so that the whole loops spread over the two workers; about 25 minutes) as a
+gating step of its own; the drives' case is an expected failure (a known knife edge,
+``DRIVES_KNIFE_EDGE``). The noise draws run by hand:
+``python -m pytest -q -n 2 -m robustness tests/test_identify_robust.py`` runs the whole file.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ import os
 import pickle
 import subprocess
 import sys
+import time
 from collections import Counter
 from dataclasses import replace
 from pathlib import Path
@@ -129,20 +131,76 @@ DRIVES_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the drives' staged s
                                       "1407.9 mm under a 1e-9 perturbation (measured 2026-12-18)")
 
 
-@pytest.mark.parametrize("name", ["wind", "control", pytest.param("drives", marks=DRIVES_KNIFE_EDGE)])
-def test_the_outcome_survives_round_off(name, tmp_path):
-    """Perturbed by 1e-9, reordered, on one thread: the same effects, the rms to 1 %."""
+#: How long a test waits for its set's outcome on the data as read, which another worker computes.
+BASE_WAIT_S = 3600.0
+VARIANTS = ("perturbed", "reordered", "one-thread")
+
+
+def _shared_dir(tmp_path_factory) -> Path:
+    """A directory of this test session that every xdist worker sees (and no earlier session's)."""
+    base = tmp_path_factory.getbasetemp()
+    return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+
+
+def _claim(name: str, shared: Path) -> bool:
+    """Whether this test computes the set's outcome on the data as read (the first of its tests to ask)."""
+    try:
+        os.close(os.open(shared / f"robust-base-{name}.claim", os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+    except FileExistsError:
+        return False
+    return True
+
+
+def _base_outcome(name: str, shared: Path, mine: bool) -> dict:
+    """The set's outcome on the data as read, computed once a session: by the test that claimed it
+    (:func:`_claim`, before its own variant), the others waiting for its file after theirs (and computing
+    it themselves after :data:`BASE_WAIT_S` or if the claimant failed). So each whole loop runs once, and
+    the runs spread over the workers (the wind set's four loops took 1564 s on one)."""
+    result = shared / f"robust-base-{name}.json"
+    if not mine:
+        deadline = time.monotonic() + BASE_WAIT_S
+        while time.monotonic() < deadline:
+            if result.exists():
+                got = json.loads(result.read_text())
+                if "error" not in got:
+                    return got
+                break
+            time.sleep(2.0)
+    spec = SETS[name]
+    try:
+        out = _outcome(identify(spec["data"](), "hummel-long", **spec["kw"]))
+    except Exception as exc:
+        if mine:
+            result.write_text(json.dumps({"error": repr(exc)}))
+        raise
+    if mine:
+        tmp = result.with_suffix(".tmp")
+        tmp.write_text(json.dumps(out))
+        tmp.replace(result)
+    return out
+
+
+def _variant_outcome(name: str, how: str, tmp_path: Path) -> dict:
     spec = SETS[name]
     data = spec["data"]()
-    base = _outcome(identify(data, "hummel-long", **spec["kw"]))
-    others = {
-        "perturbed 1e-9": _outcome(identify(_perturbed(data), "hummel-long", **spec["kw"])),
-        "reordered": _outcome(identify(_reordered(data), "hummel-long", **spec["kw"])),
-        "one thread": _one_thread(data, tmp_path, real=name == "drives"),
-    }
-    for how, o in others.items():
-        assert o["effects"] == base["effects"], (name, how, o, base)
-        assert abs(o["rms"] / base["rms"] - 1.0) < 0.01, (name, how, o, base)
+    if how == "one-thread":
+        return _one_thread(data, tmp_path, real=name == "drives")
+    changed = _perturbed(data) if how == "perturbed" else _reordered(data)
+    return _outcome(identify(changed, "hummel-long", **spec["kw"]))
+
+
+@pytest.mark.parametrize("how", VARIANTS)
+@pytest.mark.parametrize("name", ["wind", "control", pytest.param("drives", marks=DRIVES_KNIFE_EDGE)])
+def test_the_outcome_survives_round_off(name, how, tmp_path, tmp_path_factory):
+    """Perturbed by 1e-9, reordered, on one thread: the same effects as on the data as read, the rms to 1 %.
+    Each variant is a test of its own, so that the whole loops spread over the xdist workers."""
+    shared = _shared_dir(tmp_path_factory)
+    mine = _claim(name, shared)
+    base = _base_outcome(name, shared, mine) if mine else None
+    other = _variant_outcome(name, how, tmp_path)
+    base = base or _base_outcome(name, shared, mine)
+    assert other["effects"] == base["effects"], (name, how, other, base)
+    assert abs(other["rms"] / base["rms"] - 1.0) < 0.01, (name, how, other, base)
 
 
 def _frequency(results: list[list[str]]) -> Counter:
