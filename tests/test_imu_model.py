@@ -201,14 +201,17 @@ def test_the_spin_phase_turns_offset_and_axes_together():
 
 def test_the_fit_recovers_a_planted_board_and_period_within_3_std():
     # a log made with the fit's own row timing (the IMU read half a sample late, smooth in the period);
-    # noise like the real logs' rest; the start 2-10 % off in the release and the period, the phase 0.15 rad
+    # noise like the real logs' rest; the start 2-10 % off in the release and the period, the phase 0.15 rad.
+    # The fit as designed: 12 spin phases tried. One alone is a knife edge: from 0.45 it once reached the
+    # minimum and, after a fix to the log's last row (2026-12-24), not; from the true phase 0.3 it does not
+    # either. Of the 12, three reach the minimum (from 1.50, 4.12 and 4.64 rad), the others 10^4-10^5 x it.
     mount = ImuMount(offset=(0.0195, 0.0068, 0.0), azimuth=0.3)
     rel = (10.0, -58.0, 8.0, 5.0, 3.0, 1.2)
     log = synthetic_sensor_log([rel], mount=mount, spec=FLATBALL_INS, sample_period=0.0131, noise=NOISE,
                                imu_delay=0.5 / FLATBALL_INS.imu_rate_hz, seed=3)
     guess = dict(speed=10.4, pitch=7.2, roll=3.5, aoa=3.4, height=1.1, r=0.0200, direction=0.05, period=0.0128,
                  phase=0.45)
-    fit = fit_sensor_flight(log.flights[0], spec=FLATBALL_INS, guess=guess, n_phases=1, n_periods=1)
+    fit = fit_sensor_flight(log.flights[0], spec=FLATBALL_INS, guess=guess, n_phases=12, n_periods=1)
     truth = dict(zip(("speed", "spin", "pitch", "roll", "aoa", "height"), rel, strict=True))
     truth.update(wobble_x=0.0, wobble_y=0.0, r=math.hypot(0.0195, 0.0068), phase=0.3, p0=94940.0, period=0.0131,
                  tilt_x=0.0, tilt_y=0.0,

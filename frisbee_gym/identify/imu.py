@@ -46,6 +46,7 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.signal import lfilter
 
 from frisbee_gym.physics import Air, Disc, aero_loads, get_model, param_matrix, release_states, simulate_batch
 from frisbee_gym.physics.frames import quat_to_matrix, rot_x, rot_y, rot_z
@@ -151,12 +152,11 @@ def lowpass(x: np.ndarray, *, cutoff_hz: float | None, rate_hz: float, start: np
     if cutoff_hz is None or x.shape[0] == 0:
         return x.copy()
     a = 1.0 - math.exp(-2.0 * math.pi * cutoff_hz / rate_hz)
-    y = np.empty_like(x)
     prev = x[0] if start is None else np.asarray(start, dtype=float)
-    for n in range(x.shape[0]):
-        prev = prev + a * (x[n] - prev)
-        y[n] = prev
-    return y
+    # y[n] = (1 - a) y[n-1] + a x[n] as one IIR pass (scipy's lfilter; the loop in Python was half of a
+    # predicted log's time), its state at n = -1 the filter's start
+    zi = (1.0 - a) * np.broadcast_to(prev, x.shape[1:]).astype(float)
+    return lfilter([a], [1.0, a - 1.0], x, axis=0, zi=zi[None])[0]
 
 
 def lowpass_gain(f_hz: float, *, cutoff_hz: float, rate_hz: float) -> complex:
@@ -272,7 +272,9 @@ def predict_rows(initial: np.ndarray, n_rows: int, *, timing: LogTiming, mount: 
     k = np.arange(n_rows)
     t_rows = (k - timing.release_row) * dt
     after = t_rows >= 0
-    t_end = max(float(t_rows[-1]), dt)
+    # the IMU's samples run one past the last row's time, so that the last row interpolates between two
+    # samples rather than holding the one before it (a row's value must not depend on how many are asked for)
+    t_end = max(float(t_rows[-1]), dt) + 1.0 / spec.imu_rate_hz
     t_imu = np.arange(timing.imu_phase / spec.imu_rate_hz, t_end + 1e-12, 1.0 / spec.imu_rate_hz)
     t_all = np.concatenate([t_imu, t_rows[after]])
     res = simulate_batch(np.asarray(initial, dtype=float)[None], model=m, params=P, t_eval=t_all,

@@ -24,6 +24,7 @@ reaches the ground half a row after ``impact_row``, within :data:`LANDING_M`.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -73,6 +74,33 @@ class SensorFit:
         return float(self.std[self.names.index(name)])
 
 
+def bounds(names: tuple[str, ...], spec: SensorSpec, *, spin: float) -> tuple[np.ndarray, np.ndarray]:
+    """The physical bounds of the parameters ``names``: the release's and the board's (:data:`_LO`,
+    :data:`_HI`), the period within the sensor's declared bounds, the spin within 15 rad/s of ``spin`` (the
+    gyro's at release)."""
+    lo = np.array([_LO.get(n, -np.inf) for n in names])
+    hi = np.array([_HI.get(n, np.inf) for n in names])
+    if "period" in names:
+        k = names.index("period")
+        lo[k], hi[k] = spec.sample_period
+    k = names.index("spin")
+    lo[k], hi[k] = spin - 15.0, spin + 15.0
+    return lo, hi
+
+
+ANGLES = ("direction", "phase")  # radians, reported in (-pi, pi]
+
+
+def wrap_angles(names: tuple[str, ...], values: np.ndarray) -> np.ndarray:
+    """``values`` with the angles among ``names`` (:data:`ANGLES`) wrapped into (-pi, pi]."""
+    out = np.array(values, dtype=float)
+    for n in ANGLES:
+        if n in names:
+            k = names.index(n)
+            out[k] = math.pi - (math.pi - out[k]) % (2 * math.pi)
+    return out
+
+
 def release_state(speed, spin, pitch, roll, aoa, height, wobble_x=0.0, wobble_y=0.0) -> np.ndarray:
     """(13,) a public release state with a wobble: ``(wobble_x, wobble_y, 0)`` body-axis angular velocity added
     to :func:`~frisbee_gym.physics.release_states`' spin."""
@@ -110,6 +138,87 @@ def _timing(flight: SensorFlight, spec: SensorSpec, period: float) -> LogTiming:
                      baro_rows=tuple(int(k) for k in change))
 
 
+class FlightResidual:
+    """One flight's rows through the sensor model, by parameter name: what :func:`fit_sensor_flight` and
+    the joint fit of several flights (:mod:`.imujoint`) both minimise.
+
+    Args:
+        flight: with ``release_row`` and ``impact_row`` set (and ``rest`` for the default scale).
+        spec: the sensor's declared facts.
+        model: the declared model (held but for ``coefficients``).
+        disc: the disc (default the thesis's Ultrastar).
+        air: the air (default standard, still).
+        period: the row period, s, if known; None: a parameter (``period``).
+        coefficients: aerodynamic coefficients that are parameters.
+        scale: (7,) per-channel residual scale; default the flight's rest noise, floored at
+            :data:`NOISE_FLOOR`.
+        rtol: the flight core's tolerance.
+
+    Raises:
+        ValueError: a flight without release or impact rows.
+    """
+
+    def __init__(self, flight: SensorFlight, *, spec: SensorSpec, model="hummel-long", disc: Disc | None = None,
+                 air: Air | None = None, period: float | None = None, coefficients: tuple[str, ...] = (),
+                 scale: np.ndarray | None = None, rtol: float = 1e-8) -> None:
+        if flight.release_row is None or flight.impact_row is None:
+            raise ValueError(f"flight {flight.name!r} has no release_row or impact_row to fit between")
+        self.flight, self.spec, self.period, self.coefficients, self.rtol = flight, spec, period, coefficients, rtol
+        self.disc = disc or Disc()
+        self.air = air or Air()
+        self.model = get_model(model) if isinstance(model, str) else model
+        self.r0, self.r1 = flight.release_row, flight.impact_row
+        self.data = flight.data[: self.r1 + 1]
+        self.sig = (np.maximum(rest_noise(flight).std, NOISE_FLOOR) if scale is None
+                    else np.asarray(scale, dtype=float))
+        self.P_base = param_matrix(self.model, self.disc, self.air)
+        self.start = FlightStart(accel=tuple(self.data[self.r0, :3]), pressure=float(self.data[self.r0, 6]))
+        reads = _timing(flight, spec, 1.0).baro_rows
+        self.reads = np.concatenate([[self.r0], [k for k in reads if self.r0 < k <= self.r1]]).astype(int)
+        self.inv_data = _invariants(self.data[self.r0:])
+        self.inv_sig = np.array([self.sig[0], self.sig[2], self.sig[3], self.sig[5], self.sig[6]])
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The flight's parameters, :data:`FIT_NAMES` order (``period`` only without a clock), then the
+        coefficients."""
+        return FIT_NAMES[:-1] + (("period",) if self.period is None else ()) + tuple(self.coefficients)
+
+    def predict(self, v: Mapping[str, float]) -> tuple[np.ndarray, float]:
+        """The model's rows up to the impact row (r1 + 1, 7) and the centre of mass's height half a row after it."""
+        P = self.P_base.copy()
+        for c in self.coefficients:
+            P[:, PARAM_INDEX[c]] = v[c]
+        y0 = release_state(*(v[n] for n in RELEASE_NAMES))
+        mount = ImuMount(offset=(v["r"] * math.cos(v["direction"]), v["r"] * math.sin(v["direction"]), 0.0),
+                         z_up=self.spec.sensor_z_up, tilt=(v["tilt_x"], v["tilt_y"])).turned(v["phase"])
+        tim = _timing(self.flight, self.spec, v["period"] if self.period is None else self.period)
+        rows, z = predict_rows(y0, self.r1 + 2, timing=tim, mount=mount, spec=self.spec, model=self.model, params=P,
+                               disc=self.disc, air=self.air, p0=v["p0"], start=self.start, rtol=self.rtol,
+                               with_height=True)
+        return rows[: self.r1 + 1], 0.5 * (z[self.r1] + z[self.r1 + 1])
+
+    def residual(self, v: Mapping[str, float], h: int | None = None) -> np.ndarray:
+        """The whitened, scaled residual of the rows from the release to row ``h`` (None: to the impact,
+        the landing term included)."""
+        h = self.r1 + 1 if h is None else h
+        rho = noise_correlation(self.spec, v["period"] if self.period is None else self.period)
+        rows, z_land = self.predict(v)
+        land = [z_land / LANDING_M] if h > self.r1 else []
+        r0 = self.r0
+        return np.concatenate([_whitened((rows[r0:h] - self.data[r0:h]) / self.sig, rho,
+                                         self.reads[self.reads < h] - r0), land])
+
+    def invariant_residual(self, v: Mapping[str, float], h: int | None = None) -> np.ndarray:
+        """The scaled residual of what neither the spin angle nor the board's direction changes (|a_xy|, az,
+        |g_xy|, gz, p), rows from the release to ``h``."""
+        h = self.r1 + 1 if h is None else h
+        rows, z_land = self.predict(v)
+        land = [z_land / LANDING_M] if h > self.r1 else []
+        return np.concatenate([np.nan_to_num((_invariants(rows[self.r0:h]) - self.inv_data[:h - self.r0])
+                                             / self.inv_sig, nan=0.0).ravel(), land])
+
+
 def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str, float],
                       model="hummel-long", disc: Disc | None = None, air: Air | None = None,
                       period: float | None = None, coefficients: tuple[str, ...] = (),
@@ -124,7 +233,9 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
         guess: starting values by name; the release's, ``r`` and ``direction`` are needed; ``spin`` defaults
             to the gyro's at release, ``p0`` to the barometer's plus ``rho g height``, ``period`` to the bounds'
             middle, the wobble and ``phase`` to 0, a coefficient to the model's.
-        model, disc, air: the declared model (held but for ``coefficients``), the disc, the air.
+        model: the declared model (held but for ``coefficients``).
+        disc: the disc (default the thesis's Ultrastar).
+        air: the air (default standard, still).
         period: the row period, s, if known (a clock); None: fitted within ``spec.sample_period``.
         coefficients: aerodynamic coefficients to fit beside (e.g. ``("CNr",)``).
         scale: (7,) per-channel residual scale; default the flight's rest noise.
@@ -141,68 +252,33 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
     Raises:
         ValueError: a flight without release or impact rows, or a guess that lacks a needed value.
     """
-    if flight.release_row is None or flight.impact_row is None:
-        raise ValueError(f"flight {flight.name!r} has no release_row or impact_row to fit between")
-    disc = disc or Disc()
-    air = air or Air()
-    m = get_model(model) if isinstance(model, str) else model
-    r0, r1 = flight.release_row, flight.impact_row
-    data = flight.data[: r1 + 1]
-    sig = np.maximum(rest_noise(flight).std, NOISE_FLOOR) if scale is None else np.asarray(scale, dtype=float)
-    names = FIT_NAMES[:-1] + (("period",) if period is None else ()) + tuple(coefficients)
-    kper = names.index("period") if period is None else -1
-    P_base = param_matrix(m, disc, air)
-    start = FlightStart(accel=tuple(data[r0, :3]), pressure=float(data[r0, 6]))
+    fr = FlightResidual(flight, spec=spec, model=model, disc=disc, air=air, period=period,
+                        coefficients=coefficients, scale=scale, rtol=rtol)
+    r0, r1, data = fr.r0, fr.r1, fr.data
+    names = fr.names
     g = dict(guess)
     g.setdefault("spin", float(data[r0 + 1, 5]) if np.isfinite(data[r0 + 1, 5]) else 50.0)
-    g.setdefault("p0", float(data[r0, 6]) + air.density * air.gravity * g.get("height", 1.0))
+    g.setdefault("p0", float(data[r0, 6]) + fr.air.density * fr.air.gravity * g.get("height", 1.0))
     g.setdefault("period", float(np.mean(spec.sample_period)))
     for k in ("wobble_x", "wobble_y", "tilt_x", "tilt_y", "phase"):
         g.setdefault(k, 0.0)
     for c in coefficients:
-        g.setdefault(c, float(P_base[0, PARAM_INDEX[c]]))
+        g.setdefault(c, float(fr.P_base[0, PARAM_INDEX[c]]))
     missing = [n for n in names if n not in g]
     if missing:
         raise ValueError(f"guess lacks {', '.join(missing)}")
     u0 = np.array([g[n] for n in names], dtype=float)
-    lo = np.array([_LO.get(n, -np.inf) for n in names])
-    hi = np.array([_HI.get(n, np.inf) for n in names])
-    if period is None:
-        k = names.index("period")
-        lo[k], hi[k] = spec.sample_period
-    k = names.index("spin")
-    lo[k], hi[k] = u0[k] - 15.0, u0[k] + 15.0
+    lo, hi = bounds(names, spec, spin=u0[names.index("spin")])
     with np.errstate(invalid="ignore"):
         margin = np.where(np.isfinite(hi - lo), 1e-9 * (hi - lo), 0.0)
     u0 = np.clip(u0, lo + margin, hi - margin)
     xs = np.array([_XSCALE.get(n, max(abs(g[n]), 1e-4)) for n in names])
 
-    def predict(u):
-        v = dict(zip(names, u, strict=True))
-        P = P_base.copy()
-        for c in coefficients:
-            P[:, PARAM_INDEX[c]] = v[c]
-        y0 = release_state(*(v[n] for n in RELEASE_NAMES))
-        mount = ImuMount(offset=(v["r"] * math.cos(v["direction"]), v["r"] * math.sin(v["direction"]), 0.0),
-                         z_up=spec.sensor_z_up, tilt=(v["tilt_x"], v["tilt_y"])).turned(v["phase"])
-        tim = _timing(flight, spec, v.get("period", period))
-        rows, z = predict_rows(y0, r1 + 2, timing=tim, mount=mount, spec=spec, model=m, params=P, disc=disc,
-                               air=air, p0=v["p0"], start=start, rtol=rtol, with_height=True)
-        return rows[: r1 + 1], 0.5 * (z[r1] + z[r1 + 1])
-
     # the solver works in z = (u - u0) / xs: dimensionless, so that its step tolerance means the same for
     # every parameter (in u, p0's 1e5 Pa would make any period step look converged)
-    reads = np.concatenate([[r0], [k for k in _timing(flight, spec, 1.0).baro_rows if r0 < k <= r1]])
-
     def residual(z, h):
-        u = u0 + xs * z
-        rho = noise_correlation(spec, u[kper] if period is None else period)
-        rows, z_land = predict(u)
-        land = [z_land / LANDING_M] if h > r1 else []
-        return np.concatenate([_whitened((rows[r0:h] - data[r0:h]) / sig, rho, reads[reads < h] - r0), land])
+        return fr.residual(dict(zip(names, u0 + xs * z, strict=True)), h)
 
-    inv_data = _invariants(data[r0:])
-    inv_sig = np.array([sig[0], sig[2], sig[3], sig[5], sig[6]])
     fixed = [names.index(n) for n in ("direction", "phase")]
     free = np.array([i for i in range(len(names)) if i not in fixed])
     zlo, zhi = (lo - u0) / xs, (hi - u0) / xs
@@ -210,10 +286,7 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
     def residual_invariant(zf, h):
         z = np.zeros(len(names))
         z[free] = zf
-        rows, z_land = predict(u0 + xs * z)
-        land = [z_land / LANDING_M] if h > r1 else []
-        return np.concatenate([np.nan_to_num((_invariants(rows[r0:h]) - inv_data[:h - r0]) / inv_sig,
-                                             nan=0.0).ravel(), land])
+        return fr.invariant_residual(dict(zip(names, u0 + xs * z, strict=True)), h)
 
     # each stage grows the rows it fits (a continuation): the minimum is narrow (a 0.1 % error of the
     # period turns the wobble seen by the gyro by 0.1 rad at the end), its basin wide only early on
@@ -224,6 +297,8 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
             for h in horizons:
                 res = least_squares(fun, z, bounds=(zl, zh), max_nfev=max_nfev, args=(h,))
                 z = res.x
+                if log:
+                    log(f"  rows to {h - r0}: chi2 {2 * res.cost:.4g}, {res.nfev} evaluations")
         return res
 
     # stage 1: what the spin angle and the board's direction leave alone (|a_xy|, az, |g_xy|, gz, p)
@@ -259,7 +334,7 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
                 f"{trial.message}")
         if sol is None or trial.cost < sol.cost:
             sol = trial
-    x_best = u0 + xs * sol.x
+    x_best = wrap_angles(names, u0 + xs * sol.x)
     n_res = int(np.count_nonzero(sol.fun))
     dof = max(n_res - len(names), 1)
     chi2 = float(2 * sol.cost)
@@ -269,7 +344,7 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
         std = np.sqrt(np.clip(np.diag(cov), 0, None))
     except np.linalg.LinAlgError:
         std = np.full(len(names), np.nan)
-    pred = predict(x_best)[0]
+    pred = fr.predict(dict(zip(names, x_best, strict=True)))[0]
     rms = np.sqrt(np.nanmean((pred[r0:] - data[r0:]) ** 2, axis=0))
     return SensorFit(names=names, values=x_best, std=std, rms=rms, predicted=pred, chi2=chi2, dof=dof,
                      nfev=int(sol.nfev), success=bool(sol.success))
