@@ -37,6 +37,9 @@ from .imu import FlightStart, ImuMount, LogTiming, noise_correlation, predict_ro
 from .sensorlog import SensorFlight, SensorSpec
 from .solver import one_blas_thread
 
+#: chi^2 per degree of freedom at which a phase start of :func:`fit_sensor_flight` is taken to have reached the
+#: noise, so that the remaining phases are not tried
+AT_NOISE = 1.5
 LANDING_M = 0.05  # m: the height at the impact is known to half a row of descent (3 m/s x 6 ms) and a disc's radius
 RELEASE_NAMES = ("speed", "spin", "pitch", "roll", "aoa", "height", "wobble_x", "wobble_y")
 FIT_NAMES = RELEASE_NAMES + ("r", "direction", "tilt_x", "tilt_y", "phase", "p0", "period")
@@ -247,7 +250,8 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
 
     The fit runs in two stages: first on what neither the spin angle nor the board's direction changes
     (|a_xy|, az, |g_xy|, gz, p) from ``n_periods`` row periods, then from the best of those on every
-    channel from ``n_phases`` spin phases; the best is kept.
+    channel from ``n_phases`` spin phases; the best is kept (the phases stop early once one reaches the noise,
+    chi^2/dof <= :data:`AT_NOISE`).
 
     Raises:
         ValueError: a flight without release or impact rows, or a guess that lacks a needed value.
@@ -334,6 +338,8 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
                 f"{trial.message}")
         if sol is None or trial.cost < sol.cost:
             sol = trial
+        if 2 * sol.cost <= AT_NOISE * max(np.count_nonzero(sol.fun) - len(names), 1):
+            break  # at the noise: no other phase can do better than chance
     x_best = wrap_angles(names, u0 + xs * sol.x)
     n_res = int(np.count_nonzero(sol.fun))
     dof = max(n_res - len(names), 1)
