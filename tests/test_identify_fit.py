@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from frisbee_gym.identify.effects import WIND
-from frisbee_gym.identify.fit import fit_flights
+from frisbee_gym.identify.fit import fit_flights, horizons
 from frisbee_gym.identify.params import IC_TYPICAL, parse_fit
 from frisbee_gym.identify.problem import Problem
 from frisbee_gym.identify.synth import THESIS_LIKE, make_flights, truth_coefficients
@@ -161,3 +161,16 @@ def test_a_release_on_its_bound_keeps_the_bound():
     free = list(np.nonzero(IC_FREE)[0])
     assert hi[free.index(9)] == 0.0 and np.isfinite(lo[free.index(9)])
     assert hi[free.index(8)] == np.inf
+
+
+def test_all_paths_tries_every_long_horizon_and_keeps_the_lowest():
+    # a 5-s flight (released 10 m up): the staged start continues over 2, 2.5, 3.1 and 3.9 s; with
+    # all_paths the whole-flight fit runs from each of those solutions and keeps the lowest cost, a tie
+    # going to the last horizon's (here the last one is already the best: the same fit as one path)
+    data, _ = make_flights([(12.0, 50.0, 8.0, 0.0, 8.0, 10.0)], noise_m=0.01, seed=5, rate_hz=20, t_max=8.0)
+    assert horizons(data) == (0.5, 1.0, 2.0, 2.5, 3.125, 3.906, None)
+    one = fit_flights(data, "hummel-long")
+    every = fit_flights(data, "hummel-long", all_paths=True)
+    assert every.cost <= one.cost
+    assert every.nfev > one.nfev  # the three other paths were fitted too
+    np.testing.assert_array_equal(every.initial_thesis, one.initial_thesis)

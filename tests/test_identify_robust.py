@@ -126,9 +126,11 @@ def _one_thread(data: FlightSet, tmp_path: Path, real: bool) -> dict:
 #: the vertical-speed starts do not leave a bad one. Replayed stage by stage (2026-12-24): the stages to
 #: 4.9 s agree (43.0 / 43.7 mm); the whole-flight stage brings in the landing rows, which the 4.9-s
 #: solutions miss by metres, and its capped fit ends at 60.7 mm or 1407.9 mm (docs/identify.md). A
-#: knife edge this test makes visible, left open in issue 19.
-DRIVES_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the drives' staged start, settled, ends at 60.0 mm or "
-                                      "1407.9 mm under a 1e-9 perturbation (measured 2026-12-18)")
+#: knife edge this test makes visible, left open in issue 19. Since every horizon's path enters the whole
+#: flight (fit_flights(all_paths=True), 2026-12-24) the 1.4-m basin is gone: as read 60.586 mm, perturbed
+#: 59.863 mm, 1.2 % apart along the valley where the data trade against the releases' priors.
+DRIVES_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the drives' declared fit ends 1.2 % apart in rms as "
+                                      "read and perturbed by 1e-9 (60.586 / 59.863 mm, measured 2026-12-24)")
 
 
 #: How long a test waits for its set's outcome on the data as read, which another worker computes.

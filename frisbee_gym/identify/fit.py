@@ -71,7 +71,7 @@ def fit_flights(data: FlightSet, model="hummel-long", *, fit: tuple[str, ...] | 
                 air: Air | None = None, noise_m: float | None = None, fit_ic: bool = True,
                 max_nfev: int = 60, rtol: float = 1e-6, chi2_tol: float = 0.1, spin_guess: float = 50.0,
                 coef_start: dict[str, float] | None = None, progress: bool = False, desc: str = "fit",
-                priors: Priors | None = None, horizon: float | None = None) -> FitResult:
+                priors: Priors | None = None, horizon: float | None = None, all_paths: bool = False) -> FitResult:
     """Fit the Ch. 3 model (+ effects) and per-flight initial conditions to measured flights.
 
     Args:
@@ -99,6 +99,10 @@ def fit_flights(data: FlightSet, model="hummel-long", *, fit: tuple[str, ...] | 
         desc: the progress bar's label.
         priors: Gaussian priors (:class:`.priors.Priors`): the fit is then a MAP estimate.
         horizon: fit only the samples within this many seconds of each flight's first one.
+        all_paths: for long flights, run the whole-flight fit from every longer horizon's solution of the
+            staged start (2 s and up), not only from the last, and keep the lowest cost (a tie within 1e-9
+            going to the later horizon): where the whole flight's samples enter (a top view's landing
+            rows) the step from one horizon alone can pick the basin by round-off.
 
     Returns:
         A :class:`.result.FitResult`.
@@ -115,10 +119,19 @@ def fit_flights(data: FlightSet, model="hummel-long", *, fit: tuple[str, ...] | 
         bar = tqdm(total=None, desc=desc, unit="iter", leave=False)
     count = _Counter()
     try:
+        paths = [(initial_thesis, effect_start, coef_start)]
         if initial_thesis is None:
-            initial_thesis, effect_start, coef_start = _staged_start(setup, coef_start, effect_start, horizon,
-                                                                     spin_guess, bar, count)
-        prob, out = _main_fit(setup, initial_thesis, effect_start, coef_start, horizon, bar, count)
+            paths = _staged_start(setup, coef_start, effect_start, horizon, spin_guess, bar, count)
+            if not all_paths:
+                paths = paths[-1:]
+        best = None
+        for start in reversed(paths):  # the last horizon's first: a tie keeps it
+            prob, out = _main_fit(setup, *start, horizon, bar, count)
+            r = prob.residual(out.u)
+            cost = math.fsum(r * r)  # FitResult.cost
+            if best is None or cost < best[2] * (1 - 1e-9):
+                best = (prob, out, cost)
+        prob, out = best[0], best[1]
     finally:
         if bar is not None:
             bar.close()
@@ -149,7 +162,8 @@ def _main_fit(setup: _Setup, initial_thesis, effect_start, coef_start, horizon, 
 def _staged_start(setup: _Setup, coef_start, effect_start, horizon, spin_guess, bar, count: _Counter):
     """The guessed start refined over growing horizons: the initial conditions (and the effects'
     parameters) alone with the coefficients held, then, for long flights, a continuation of the whole
-    fit over the longer horizons. Returns ``(initial_thesis, effect_start, coef_start)``."""
+    fit over the longer horizons. Returns a list of ``(initial_thesis, effect_start, coef_start)``, one
+    per longer horizon (one in all for short flights), the last horizon's last."""
     rel = setup.priors.release if setup.priors else {}
     initial = guess_initial(setup.data, setup.model, disc=setup.disc, air=setup.air,
                             spin=rel.get("spin", (spin_guess, 0))[0], height=rel.get("height", (1.0, 0))[0])
@@ -168,6 +182,7 @@ def _staged_start(setup: _Setup, coef_start, effect_start, horizon, spin_guess, 
             if setup.effects:
                 eff_start = pre.effect_values(out.u)
         effect_start = eff_start
+    out = [(initial, effect_start, coef_start)] if not long else []
     for stage in long:  # continuation over the time horizon, coefficients and effects included
         part = fit_flights(setup.data, setup.model, fit=setup.fit, effects=setup.effects, initial_thesis=initial,
                            effect_start=effect_start, disc=setup.disc, air=setup.air, noise_m=setup.sigma,
@@ -176,7 +191,8 @@ def _staged_start(setup: _Setup, coef_start, effect_start, horizon, spin_guess, 
         count.add(part.nfev, part.njev)
         initial, coef_start = part.initial_thesis, part.coefficients
         effect_start = part.effect_start()
-    return initial, effect_start, coef_start
+        out.append((initial, effect_start, coef_start))
+    return out
 
 
 def horizons(data: FlightSet, horizon: float | None = None) -> tuple[float | None, ...]:

@@ -122,11 +122,11 @@ class SelectionContext:
                            coef_start=res.coefficients, progress=self.progress, desc=desc, disc=self.disc,
                            air=self.air, priors=self.priors, **kw)
 
-    def fit_fresh(self, effects, effect_start: dict, desc: str) -> FitResult:
+    def fit_fresh(self, effects, effect_start: dict, desc: str, **kw) -> FitResult:
         """The fit with ``effects`` staged from the data, coefficients at the declared values."""
         return fit_flights(self.data, self.model, fit=self.fit, effects=tuple(effects), effect_start=effect_start,
                            noise_m=self.sigma, progress=self.progress, desc=desc, spin_guess=self.spin_guess,
-                           disc=self.disc, air=self.air, priors=self.priors)
+                           disc=self.disc, air=self.air, priors=self.priors, **kw)
 
     def problem_at(self, res: FitResult, effects, effect_start: dict) -> Problem:
         """A Problem positioned at the solution ``res`` (u = 0 there)."""
@@ -330,7 +330,7 @@ def declared_fit(ctx: SelectionContext) -> FitResult:
     speed changed by each of :data:`.initial.VZ_STARTS`; the lowest cost is kept, a tie (within 1e-9)
     going to the earlier start. Where the data see the vertical motion the starts meet again; where they
     do not (a top view), one start alone would pick the basin by round-off."""
-    first = _logged_start(ctx, ctx.fit_fresh((), {}, "declared model"), "declared model")
+    first = _logged_start(ctx, ctx.fit_fresh((), {}, "declared model", all_paths=True), "declared model")
     fits = [first]
     for dvz in VZ_STARTS[1:]:
         again = replace(first, initial_thesis=with_vertical_speed(first.initial_thesis, dvz))
