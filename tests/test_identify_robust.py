@@ -128,9 +128,10 @@ def _one_thread(data: FlightSet, tmp_path: Path, real: bool) -> dict:
 #: solutions miss by metres, and its capped fit ends at 60.7 mm or 1407.9 mm (docs/identify.md). A
 #: knife edge this test makes visible, left open in issue 19. Since every horizon's path enters the whole
 #: flight (fit_flights(all_paths=True), 2026-12-24) the 1.4-m basin is gone: as read 60.586 mm, perturbed
-#: 59.863 mm, 1.2 % apart along the valley where the data trade against the releases' priors.
-DRIVES_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the drives' declared fit ends 1.2 % apart in rms as "
-                                      "read and perturbed by 1e-9 (60.586 / 59.863 mm, measured 2026-12-24)")
+#: 59.863 mm (1.2 %), reversed 63.100 mm (4.1 %), along the valley where the data trade against the
+#: releases' priors.
+DRIVES_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the drives' declared fit ends 1.2 % (perturbed 1e-9) and "
+                                      "4.1 % (reversed) off in rms from 60.586 mm as read (measured 2026-12-24)")
 
 
 #: How long a test waits for its set's outcome on the data as read, which another worker computes.
