@@ -17,13 +17,14 @@ hyperparams = {
         gradient_steps=2,
         policy_kwargs=dict(net_arch=[64, 64]),
     ),
-    # Tuned on the residual action mode (docs/arm.md, "Agents"); not yet run on train.py's default env
-    # keyword arguments (TRAIN_ENV_KWARGS: muscle excitations with shaping). Eight envs and two gradient
-    # steps per vector step: the same updates per env step as four envs and one, at half the Python loop
-    # iterations per env step.
+    # Tuned on the residual action mode (docs/arm.md, "Agents"); run on train.py's default env keyword
+    # arguments (TRAIN_ENV_KWARGS: muscle excitations with shaping) for 300,000 steps with the release held
+    # and the curriculum below (docs/arm.md, "Results": 21.9, 27.8 and 11.8 m over seeds 0-2, 24-28 min on
+    # the 2-core host, two at a time). Eight envs and two gradient steps per vector step: the same updates
+    # per env step as four envs and one, at half the Python loop iterations per env step.
     ARM_THROW_ID: dict(
         n_envs=8,
-        n_timesteps=100_000,
+        n_timesteps=300_000,
         policy="MlpPolicy",
         learning_rate=1e-3,
         buffer_size=300_000,
@@ -40,3 +41,9 @@ hyperparams = {
         policy_kwargs=dict(net_arch=[128, 128]),
     ),
 }
+
+#: train.py's initial release bias and release curriculum for SAC, as for PPO (:mod:`.ppo`): the fresh
+#: policy's release mean starts at -1.5, and the first 54 control steps cannot release for the first 40 %
+#: of training, the hold shrinking to nothing at 60 %.
+initial_action_bias = {ARM_THROW_ID: {6: -1.5}}
+release_curriculum = {ARM_THROW_ID: dict(hold_steps=54, hold_fraction=0.4, relax_fraction=0.6)}
