@@ -57,7 +57,10 @@ def test_wind_found_and_recovered():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", [13, 21, 26])
+# seeds 21 and 26 (3-3.5 min each) run in CI's robustness step (.ci/run), not in the README's test command,
+# so that the default suite stays near 10 minutes on 2 cores
+@pytest.mark.parametrize("seed", [13, pytest.param(21, marks=pytest.mark.robustness),
+                                  pytest.param(26, marks=pytest.mark.robustness)])
 def test_magnus_side_force_found_alone(seed):
     """Three flights: with the two of the other tests (spins 50 and 54 rad/s, speeds 13.5-14 m/s) a side
     force proportional to AdvR = d spin / 2v and one proportional to (v_ref/v)^2 are nearly collinear, and
