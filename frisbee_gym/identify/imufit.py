@@ -91,6 +91,22 @@ def bounds(names: tuple[str, ...], spec: SensorSpec, *, spin: float) -> tuple[np
     return lo, hi
 
 
+def inside(u0: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """``u0`` moved just inside its bounds (1e-9 of each finite range), where a bounded solver can start."""
+    with np.errstate(invalid="ignore"):
+        margin = np.where(np.isfinite(hi - lo), 1e-9 * (hi - lo), 0.0)
+    return np.clip(u0, lo + margin, hi - margin)
+
+
+def gauss_newton_std(J: np.ndarray, chi2: float, dof: int) -> np.ndarray:
+    """The parameters' standard deviations ``sqrt(diag((J^T J)^-1) chi^2 / dof)`` (NaN where J^T J is singular)."""
+    try:
+        cov = np.linalg.inv(J.T @ J) * chi2 / dof
+    except np.linalg.LinAlgError:
+        return np.full(J.shape[1], np.nan)
+    return np.sqrt(np.clip(np.diag(cov), 0.0, None))
+
+
 ANGLES = ("direction", "phase")  # radians, reported in (-pi, pi]
 
 
@@ -201,6 +217,11 @@ class FlightResidual:
                                with_height=True)
         return rows[: self.r1 + 1], 0.5 * (z[self.r1] + z[self.r1 + 1])
 
+    def misfit(self, v: Mapping[str, float]) -> tuple[np.ndarray, np.ndarray]:
+        """The model's rows (:meth:`predict`) and each channel's rms misfit over the flight rows, SI (7,)."""
+        pred = self.predict(v)[0]
+        return pred, np.sqrt(np.nanmean((pred[self.r0:] - self.data[self.r0:]) ** 2, axis=0))
+
     def residual(self, v: Mapping[str, float], h: int | None = None) -> np.ndarray:
         """The whitened, scaled residual of the rows from the release to row ``h`` (None: to the impact,
         the landing term included)."""
@@ -242,8 +263,8 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
         period: the row period, s, if known (a clock); None: fitted within ``spec.sample_period``.
         coefficients: aerodynamic coefficients to fit beside (e.g. ``("CNr",)``).
         scale: (7,) per-channel residual scale; default the flight's rest noise.
-        n_phases: spin phases tried in the second stage, evenly spaced (the basin in phase is about +-0.3 rad
-            wide: from 12 starts, 5 reach the minimum on the synthetic backhand of the tests).
+        n_phases: spin phases tried in the second stage, evenly spaced (on the synthetic backhand of the
+            tests 3 of 12 starts reach the minimum, not the ones nearest the true phase).
         n_periods: row periods, spread over the declared bounds, the first stage starts from (period free).
         horizon_rows: each stage fits the first this many rows after the release, then more, then all.
         log: a callable taking a line of progress, or None.
@@ -273,9 +294,7 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
         raise ValueError(f"guess lacks {', '.join(missing)}")
     u0 = np.array([g[n] for n in names], dtype=float)
     lo, hi = bounds(names, spec, spin=u0[names.index("spin")])
-    with np.errstate(invalid="ignore"):
-        margin = np.where(np.isfinite(hi - lo), 1e-9 * (hi - lo), 0.0)
-    u0 = np.clip(u0, lo + margin, hi - margin)
+    u0 = inside(u0, lo, hi)
     xs = np.array([_XSCALE.get(n, max(abs(g[n]), 1e-4)) for n in names])
 
     # the solver works in z = (u - u0) / xs: dimensionless, so that its step tolerance means the same for
@@ -344,13 +363,7 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
     n_res = int(np.count_nonzero(sol.fun))
     dof = max(n_res - len(names), 1)
     chi2 = float(2 * sol.cost)
-    J = sol.jac / xs  # d residual / d u
-    try:
-        cov = np.linalg.inv(J.T @ J) * chi2 / dof
-        std = np.sqrt(np.clip(np.diag(cov), 0, None))
-    except np.linalg.LinAlgError:
-        std = np.full(len(names), np.nan)
-    pred = fr.predict(dict(zip(names, x_best, strict=True)))[0]
-    rms = np.sqrt(np.nanmean((pred[r0:] - data[r0:]) ** 2, axis=0))
+    std = gauss_newton_std(sol.jac / xs, chi2, dof)  # J in d residual / d u
+    pred, rms = fr.misfit(dict(zip(names, x_best, strict=True)))
     return SensorFit(names=names, values=x_best, std=std, rms=rms, predicted=pred, chi2=chi2, dof=dof,
                      nfev=int(sol.nfev), success=bool(sol.success))

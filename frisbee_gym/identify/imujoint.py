@@ -28,7 +28,7 @@ from scipy.optimize import least_squares
 
 from frisbee_gym.physics import Air, Disc
 
-from .imufit import _XSCALE, RELEASE_NAMES, FlightResidual, bounds, wrap_angles
+from .imufit import _XSCALE, RELEASE_NAMES, FlightResidual, bounds, gauss_newton_std, inside, wrap_angles
 from .sensorlog import SensorFlight, SensorSpec
 from .solver import one_blas_thread
 
@@ -211,9 +211,7 @@ def _start(lay: _Layout, starts: Sequence[Mapping[str, float]], spec: SensorSpec
         k = len(lay.shared)
         lo[:k], hi[:k] = np.maximum(lo[:k], blo[:k]), np.minimum(hi[:k], bhi[:k])
         lo[lay.own_slice(i)], hi[lay.own_slice(i)] = blo[k:], bhi[k:]
-    with np.errstate(invalid="ignore"):
-        margin = np.where(np.isfinite(hi - lo), 1e-9 * (hi - lo), 0.0)
-    u0 = np.clip(u0, lo + margin, hi - margin)
+    u0 = inside(u0, lo, hi)
     names = lay.shared + lay.own * lay.n_flights
     xs = np.array([_XSCALE.get(n, max(abs(v), 1e-4)) for n, v in zip(names, u0, strict=True)])
     return u0, lo, hi, xs
@@ -249,16 +247,8 @@ def _result(lay: _Layout, res, flights, sol, u, xs, flight_res, wall_s: float) -
     chi2 = np.array([float(x @ x) for x in r])
     n_res = int(sum(np.count_nonzero(x) for x in r))
     dof = max(n_res - lay.n, 1)
-    J = sol.jac / xs
-    try:
-        cov = np.linalg.inv(J.T @ J) * float(chi2.sum()) / dof
-        std = np.sqrt(np.clip(np.diag(cov), 0.0, None))
-    except np.linalg.LinAlgError:
-        std = np.full(lay.n, np.nan)
-    rms = np.empty((lay.n_flights, 7))
-    for i, fr in enumerate(res):
-        pred = fr.predict(lay.flight_values(u, i))[0]
-        rms[i] = np.sqrt(np.nanmean((pred[fr.r0:] - fr.data[fr.r0:]) ** 2, axis=0))
+    std = gauss_newton_std(sol.jac / xs, float(chi2.sum()), dof)
+    rms = np.array([fr.misfit(lay.flight_values(u, i))[1] for i, fr in enumerate(res)])
     k = len(lay.shared)
     own = np.array([u[lay.own_slice(i)] for i in range(lay.n_flights)])
     own_std = np.array([std[lay.own_slice(i)] for i in range(lay.n_flights)])
@@ -272,7 +262,7 @@ def _result(lay: _Layout, res, flights, sol, u, xs, flight_res, wall_s: float) -
 def release_table(fit: JointSensorFit) -> dict[str, dict]:
     """Per flight, its release and std in the report's form (``release: {speed, spin, pitch, roll, aoa,
     height}``, ``release_std``; m/s, rad/s, deg, m)."""
-    keys = ("speed", "spin", "pitch", "roll", "aoa", "height")
+    keys = RELEASE_NAMES[:6]
     out = {}
     for name in fit.flights:
         v, s = fit.values(name), fit.std(name)
