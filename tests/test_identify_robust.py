@@ -129,9 +129,13 @@ def _one_thread(data: FlightSet, tmp_path: Path, real: bool) -> dict:
 #: knife edge this test makes visible, left open in issue 19. Since every horizon's path enters the whole
 #: flight (fit_flights(all_paths=True), 2026-12-24) the 1.4-m basin is gone: as read 60.586 mm, perturbed
 #: 59.863 mm (1.2 %), reversed 63.100 mm (4.1 %), along the valley where the data trade against the
-#: releases' priors.
-DRIVES_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the drives' declared fit ends 1.2 % (perturbed 1e-9) and "
-                                      "4.1 % (reversed) off in rms from 60.586 mm as read (measured 2026-12-24)")
+#: releases' priors. Since every comparison is on one objective and the declared fit is settled on the
+#: objective whose minimum has the residual scale it weights the priors with (select.declared_fit, 2026-12-24
+#: evening): 60.586 / 61.242 / 61.070 mm, three minima 0.8-1.1 % apart (docs/identify.md).
+DRIVES_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the drives' declared fit ends in one of three nearby "
+                                      "minima, 60.586 mm as read, 61.242 mm perturbed 1e-9 (+1.08 %), 61.070 mm "
+                                      "reversed (+0.80 %), against the 1 % asked (measured 2026-12-24 evening, "
+                                      "one objective per comparison and the declared fit settled)")
 
 
 #: How long a test waits for its set's outcome on the data as read, which another worker computes.

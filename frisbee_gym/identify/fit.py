@@ -45,6 +45,7 @@ class _Setup:
     max_nfev: int
     chi2_tol: float
     priors: Priors | None
+    prior_sigma: float | None = None
 
     def problem(self, *, fit: tuple[str, ...] | None = None, initial_thesis: np.ndarray, effect_start=None,
                 coef_start=None, horizon: float | None = None, sigma: float | None = None) -> Problem:
@@ -71,7 +72,8 @@ def fit_flights(data: FlightSet, model="hummel-long", *, fit: tuple[str, ...] | 
                 air: Air | None = None, noise_m: float | None = None, fit_ic: bool = True,
                 max_nfev: int = 60, rtol: float = 1e-6, chi2_tol: float = 0.1, spin_guess: float = 50.0,
                 coef_start: dict[str, float] | None = None, progress: bool = False, desc: str = "fit",
-                priors: Priors | None = None, horizon: float | None = None, all_paths: bool = False) -> FitResult:
+                priors: Priors | None = None, horizon: float | None = None, all_paths: bool = False,
+                prior_sigma: float | None = None) -> FitResult:
     """Fit the Ch. 3 model (+ effects) and per-flight initial conditions to measured flights.
 
     Args:
@@ -102,7 +104,13 @@ def fit_flights(data: FlightSet, model="hummel-long", *, fit: tuple[str, ...] | 
         all_paths: for long flights, run the whole-flight fit from every longer horizon's solution of the
             staged start (2 s and up), not only from the last, and keep the lowest cost (a tie within 1e-9
             going to the later horizon): where the whole flight's samples enter (a top view's landing
-            rows) the step from one horizon alone can pick the basin by round-off.
+            rows) the step from one horizon alone can pick the basin by round-off. Each path's fit
+            rescales its priors as ``prior_sigma`` says; the paths are compared on one objective, the
+            first path's (:meth:`.result.FitResult.cost_at`).
+        prior_sigma: the residual scale (m) the priors' rows are weighted with, held (the result's
+            ``prior_sigma_m``: a restart given it minimises the same objective, so that costs compare).
+            Default: the data's noise, and, where the fit stays above 1.5 x the noise (model error), a
+            second fit with the priors weighted by the fit's own residual scale s_fit.
 
     Returns:
         A :class:`.result.FitResult`.
@@ -112,7 +120,7 @@ def fit_flights(data: FlightSet, model="hummel-long", *, fit: tuple[str, ...] | 
     sigma = noise_m if noise_m is not None else noise_sigma(data, data.outliers or None)
     setup = _Setup(data=data, model=model, fit=fit, effects=tuple(effects), disc=disc, air=air,
                    sigma=max(float(sigma), 1e-5), rtol=rtol, fit_ic=fit_ic, max_nfev=max_nfev, chi2_tol=chi2_tol,
-                   priors=priors)
+                   priors=priors, prior_sigma=prior_sigma)
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -126,11 +134,14 @@ def fit_flights(data: FlightSet, model="hummel-long", *, fit: tuple[str, ...] | 
                 paths = paths[-1:]
         best = None
         for start in reversed(paths):  # the last horizon's first: a tie keeps it
-            prob, out = _main_fit(setup, *start, horizon, bar, count)
+            prob, out = _first_solve(setup, *start, horizon, bar, count)
+            prob, out = _rescaled(setup, prob, out, start[2], horizon, bar, count)
             r = prob.residual(out.u)
-            cost = math.fsum(r * r)  # FitResult.cost
+            cost, ssr = math.fsum(r * r), math.fsum(r[:prob.n_res] ** 2)  # FitResult.cost and .ssr
+            ref = prob.sigma if best is None else best[3]
+            cost = ssr + (ref / prob.sigma) ** 2 * (cost - ssr)  # on the first path's objective (cost_at)
             if best is None or cost < best[2] * (1 - 1e-9):
-                best = (prob, out, cost)
+                best = (prob, out, cost, ref)
         prob, out = best[0], best[1]
     finally:
         if bar is not None:
@@ -139,23 +150,33 @@ def fit_flights(data: FlightSet, model="hummel-long", *, fit: tuple[str, ...] | 
                                          message=out.message), wall_s=time.perf_counter() - t_start)
 
 
-def _main_fit(setup: _Setup, initial_thesis, effect_start, coef_start, horizon, bar, count: _Counter
-              ) -> tuple[Problem, SolveOutcome]:
-    """Everything free from the given start. With priors and a fit above the noise (model error: the
-    residual is s_fit, not sigma), the fit is repeated once with the priors' rows scaled by s_fit:
-    weighted by the noise, a prior would count (s_fit / sigma)^2 times less than the posterior
-    covariance (from s_fit) says it does, so the MAP estimate and its std agree."""
+def _first_solve(setup: _Setup, initial_thesis, effect_start, coef_start, horizon, bar, count: _Counter
+                 ) -> tuple[Problem, SolveOutcome]:
+    """Everything free from the given start, the priors' rows weighted by ``setup.prior_sigma`` (default
+    the data's noise)."""
     prob = setup.problem(initial_thesis=initial_thesis, effect_start=effect_start, coef_start=coef_start,
-                         horizon=horizon)
+                         horizon=horizon, sigma=setup.prior_sigma)
     out = solve(prob, sigma=setup.sigma, max_nfev=setup.max_nfev, chi2_tol=setup.chi2_tol, bar=bar)
     count.add(out.nfev, out.njev)
+    return prob, out
+
+
+def _rescaled(setup: _Setup, prob: Problem, out: SolveOutcome, coef_start, horizon, bar, count: _Counter
+              ) -> tuple[Problem, SolveOutcome]:
+    """With priors, no held ``prior_sigma`` and a fit above the noise (model error: the residual is
+    s_fit, not sigma), the fit repeated once from its solution with the priors' rows scaled by s_fit:
+    weighted by the noise, a prior would count (s_fit / sigma)^2 times less than the posterior
+    covariance (from s_fit) says it does, so the MAP estimate and its std agree."""
+    if setup.prior_sigma is not None or not len(prob.prior_c):
+        return prob, out
     s_fit = math.sqrt(float(np.sum(prob.data_residual(out.u) ** 2)) / max(prob.n_res - prob.n_u, 1))
-    if len(prob.prior_c) and s_fit > 1.5 * setup.sigma:
-        prob = setup.problem(initial_thesis=prob.unpack(out.u)[1], effect_start=prob.effect_values(out.u),
-                             coef_start={**(coef_start or {}), **prob.coefficient_values(out.u)}, horizon=horizon,
-                             sigma=s_fit)
-        out = solve(prob, sigma=setup.sigma, max_nfev=setup.max_nfev, chi2_tol=setup.chi2_tol, bar=bar)
-        count.add(out.nfev, out.njev)
+    if s_fit <= 1.5 * setup.sigma:
+        return prob, out
+    prob = setup.problem(initial_thesis=prob.unpack(out.u)[1], effect_start=prob.effect_values(out.u),
+                         coef_start={**(coef_start or {}), **prob.coefficient_values(out.u)}, horizon=horizon,
+                         sigma=s_fit)
+    out = solve(prob, sigma=setup.sigma, max_nfev=setup.max_nfev, chi2_tol=setup.chi2_tol, bar=bar)
+    count.add(out.nfev, out.njev)
     return prob, out
 
 
@@ -187,7 +208,8 @@ def _staged_start(setup: _Setup, coef_start, effect_start, horizon, spin_guess, 
         part = fit_flights(setup.data, setup.model, fit=setup.fit, effects=setup.effects, initial_thesis=initial,
                            effect_start=effect_start, disc=setup.disc, air=setup.air, noise_m=setup.sigma,
                            fit_ic=setup.fit_ic, max_nfev=setup.max_nfev, rtol=setup.rtol, chi2_tol=setup.chi2_tol,
-                           coef_start=coef_start, priors=setup.priors, horizon=stage)
+                           coef_start=coef_start, priors=setup.priors, horizon=stage,
+                           prior_sigma=setup.prior_sigma)
         count.add(part.nfev, part.njev)
         initial, coef_start = part.initial_thesis, part.coefficients
         effect_start = part.effect_start()

@@ -74,10 +74,20 @@ class FitResult:
     #: "flight:key"): near 1 the data say nothing about it, well below 1 they determine it
     prior_ratio: dict[str, float] = field(default_factory=dict)
     at_bound: list[str] = field(default_factory=list)  # coefficients that ended on a physical bound
+    #: the residual scale (m) the priors' rows were weighted with (None without priors): a restart given
+    #: it as ``prior_sigma`` minimises the same objective, so that its cost compares with this one's
+    prior_sigma_m: float | None = None
 
     def __post_init__(self) -> None:
         if math.isnan(self.cost):
             self.cost = self.ssr
+
+    def cost_at(self, prior_sigma: float | None) -> float:
+        """The MAP cost with the priors' rows weighted by ``prior_sigma`` instead of ``prior_sigma_m`` (the
+        rows scale with it): fits whose priors were weighted differently compared on one objective."""
+        if self.prior_sigma_m is None or prior_sigma is None:
+            return self.cost
+        return self.ssr + (prior_sigma / self.prior_sigma_m) ** 2 * (self.cost - self.ssr)
 
     def effect_start(self) -> dict[str, dict[str, float]]:
         """The effects' fitted parameters as a later fit's ``effect_start``."""
@@ -143,5 +153,5 @@ def fit_result(prob: Problem, outcome: SolveOutcome, *, wall_s: float = 0.0) -> 
         rms_m=math.sqrt(ssr / max(sum(prob.m_used), 1)), ssr=ssr, n_residuals=n, n_parameters=k,
         nfev=outcome.nfev, njev=outcome.njev, success=outcome.success, message=outcome.message, wall_s=wall_s,
         sigma_m=math.sqrt(s2), jac=J, u=u, cost=cost, n_samples=sum(prob.m_used), prior_ratio=prior_ratio,
-        at_bound=at_bound,
+        at_bound=at_bound, prior_sigma_m=prob.sigma if len(prob.prior_c) else None,
     )

@@ -74,6 +74,10 @@ FINAL_MAX_NFEV = 300
 #: a minimum, and where it stops would otherwise depend on round-off.
 SETTLE_CHI2 = 1.0
 SETTLE_RESTARTS = 3
+#: the declared fit's priors' scale is iterated to its fit's own residual scale until it changes by less
+#: than this fraction, at most :data:`SCALE_ROUNDS` times (:func:`_settled_self_consistent`)
+SCALE_RTOL = 0.01
+SCALE_ROUNDS = 4
 
 _ORDER = {name: k for k, name in enumerate(LIBRARY)}
 
@@ -102,6 +106,9 @@ class SelectionContext:
         spin_guess: starting spin of a fresh start, rad/s.
         progress: show progress bars.
         say: callable taking a line of text.
+        prior_sigma: the residual scale (m) the priors' rows are weighted with in every fit (None: each
+            fit's own, :func:`.fit.fit_flights`); :func:`identify` holds the declared fit's, so that the
+            selection's costs are of one objective.
     """
 
     data: FlightSet
@@ -114,25 +121,28 @@ class SelectionContext:
     spin_guess: float = 50.0
     progress: bool = False
     say: Callable[[str], None] = _silent
+    prior_sigma: float | None = None
 
     def fit_from(self, res: FitResult, effects, effect_start: dict, desc: str, **kw) -> FitResult:
         """The fit with ``effects`` started from solution ``res`` (its initial conditions and coefficients)."""
         return fit_flights(self.data, self.model, fit=self.fit, effects=tuple(effects),
                            initial_thesis=res.initial_thesis, effect_start=effect_start, noise_m=self.sigma,
                            coef_start=res.coefficients, progress=self.progress, desc=desc, disc=self.disc,
-                           air=self.air, priors=self.priors, **kw)
+                           air=self.air, priors=self.priors, **{"prior_sigma": self.prior_sigma, **kw})
 
     def fit_fresh(self, effects, effect_start: dict, desc: str, **kw) -> FitResult:
         """The fit with ``effects`` staged from the data, coefficients at the declared values."""
         return fit_flights(self.data, self.model, fit=self.fit, effects=tuple(effects), effect_start=effect_start,
                            noise_m=self.sigma, progress=self.progress, desc=desc, spin_guess=self.spin_guess,
-                           disc=self.disc, air=self.air, priors=self.priors, **kw)
+                           disc=self.disc, air=self.air, priors=self.priors,
+                           **{"prior_sigma": self.prior_sigma, **kw})
 
     def problem_at(self, res: FitResult, effects, effect_start: dict) -> Problem:
         """A Problem positioned at the solution ``res`` (u = 0 there)."""
         return Problem(self.data, self.model, fit=self.fit, effects=tuple(effects),
                        initial_thesis=res.initial_thesis, effect_start=effect_start, coef_start=res.coefficients,
-                       disc=self.disc, air=self.air, priors=self.priors, sigma=self.sigma)
+                       disc=self.disc, air=self.air, priors=self.priors,
+                       sigma=self.sigma if self.prior_sigma is None else self.prior_sigma)
 
     def ebic_of(self, res: FitResult, n_models: int = 1) -> float:
         """EBIC of a fit (its MAP cost: with priors, their rows count)."""
@@ -296,6 +306,7 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
     ctx = SelectionContext(data=data, model=model, fit=parse_fit(fit), sigma=sigma, disc=disc, air=air,
                            priors=priors, spin_guess=spin_guess, progress=progress, say=say)
     base = declared_fit(ctx)
+    ctx = replace(ctx, prior_sigma=base.prior_sigma_m)  # one objective for every later fit: costs compare
     state = _State(current=base, declared=[base])
     rounds: list[SelectionRound] = []
     dropped: list[dict] = []
@@ -326,20 +337,50 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
 
 def declared_fit(ctx: SelectionContext) -> FitResult:
     """The declared model's first fit: :func:`.fit.fit_flights`' staged start (or its continuation over
-    the time horizon for long flights), then the same fit from that solution with every flight's vertical
-    speed changed by each of :data:`.initial.VZ_STARTS`; the lowest cost is kept, a tie (within 1e-9)
-    going to the earlier start. Where the data see the vertical motion the starts meet again; where they
-    do not (a top view), one start alone would pick the basin by round-off."""
+    the time horizon for long flights, every horizon's path), then the same fit from that solution with
+    every flight's vertical speed changed by each of :data:`.initial.VZ_STARTS`. Each start's fit weights
+    its priors as :func:`.fit.fit_flights` does (by the noise, then by its own residual scale: a
+    continuation in the priors' weight); the starts are compared on one objective, the staged fit's
+    (:meth:`.result.FitResult.cost_at`), the lowest kept (a tie within 1e-9 going to the earlier start) and
+    settled on that objective (:func:`settle`). Where the data see the vertical motion the starts meet
+    again; where they do not (a top view), one start alone would pick the basin by round-off, and a
+    start stopped by its evaluation cap would leave the rms where the optimiser happened to stop."""
     first = _logged_start(ctx, ctx.fit_fresh((), {}, "declared model", all_paths=True), "declared model")
     fits = [first]
     for dvz in VZ_STARTS[1:]:
         again = replace(first, initial_thesis=with_vertical_speed(first.initial_thesis, dvz))
         desc = f"declared model, vz {dvz:+g} m/s"
         fits.append(_logged_start(ctx, ctx.fit_from(again, (), {}, desc), desc))
-    low = min(r.cost for r in fits)
-    res = next(r for r in fits if r.cost <= low * (1 + 1e-9))
-    ctx.say(f"declared model: rms {1e3 * res.rms_m:.2f} mm from {len(fits)} starts (the staged one: "
-            f"{1e3 * first.rms_m:.2f} mm)")
+    ref = first.prior_sigma_m
+    low = min(r.cost_at(ref) for r in fits)
+    res = next(r for r in fits if r.cost_at(ref) <= low * (1 + 1e-9))
+    kept = _settled_self_consistent(ctx, res, ref)
+    ctx.say(f"declared model: rms {1e3 * kept.rms_m:.2f} mm from {len(fits)} starts, settled (the staged one: "
+            f"{1e3 * first.rms_m:.2f} mm; the best start: {1e3 * res.rms_m:.2f} mm)")
+    return kept
+
+
+def _prior_scale(ctx: SelectionContext, res: FitResult) -> float:
+    """The residual scale a fit's priors are weighted with (:func:`.fit.fit_flights`): its own residual
+    scale where that is above 1.5 x the noise (model error), else the noise."""
+    return res.sigma_m if res.sigma_m > 1.5 * ctx.sigma else ctx.sigma
+
+
+def _settled_self_consistent(ctx: SelectionContext, res: FitResult, scale: float | None) -> FitResult:
+    """``res`` settled (:func:`settle`) on the objective with the priors weighted by ``scale``, then again by
+    the settled fit's own residual scale (:func:`_prior_scale`), until that scale changes by less than
+    :data:`SCALE_RTOL` (at most :data:`SCALE_ROUNDS` rounds). So the objective is the one whose minimum
+    has the residual scale it weights the priors with, not the one a start's basin happened to give: the
+    drives' staged starts ended at 60.7, 67.9 or 78.7 mm as round-off decided, weighting the priors by
+    44, 74 or 71 mm."""
+    if scale is None:  # no priors: one objective already
+        return settle(ctx, res, (), {}, "declared model")
+    for _ in range(SCALE_ROUNDS):
+        res = settle(ctx, res, (), {}, "declared model", prior_sigma=scale)
+        new = _prior_scale(ctx, res)
+        if abs(new - scale) <= SCALE_RTOL * scale:
+            break
+        scale = new
     return res
 
 
@@ -351,13 +392,17 @@ def _logged_start(ctx: SelectionContext, res: FitResult, desc: str) -> FitResult
 
 
 def settle(ctx: SelectionContext, res: FitResult, effects: tuple[Effect, ...], effect_start: dict,
-           desc: str) -> FitResult:
+           desc: str, *, prior_sigma: float | None = None) -> FitResult:
     """``res`` restarted from its own solution until a restart gains less than :data:`SETTLE_CHI2` in
-    chi^2 (at most :data:`SETTLE_RESTARTS` restarts); the lowest cost is kept. Decisions compare minima,
-    not the places where two optimiser runs happened to stop."""
+    chi^2 (at most :data:`SETTLE_RESTARTS` restarts); the lowest cost is kept. Each restart minimises one
+    objective, the priors weighted by ``prior_sigma`` (default ``res``'s own), and the costs are compared
+    on it (:meth:`.result.FitResult.cost_at`), so the restarts descend. Decisions compare minima, not the
+    places where two optimiser runs happened to stop."""
+    scale = res.prior_sigma_m if prior_sigma is None else prior_sigma
     for k in range(SETTLE_RESTARTS):
-        again = ctx.fit_from(res, effects, effect_start, f"{desc}, restart {k + 1}", max_nfev=FINAL_MAX_NFEV)
-        gain = (res.cost - again.cost) / ctx.sigma ** 2
+        again = ctx.fit_from(res, effects, effect_start, f"{desc}, restart {k + 1}", max_nfev=FINAL_MAX_NFEV,
+                             prior_sigma=scale)
+        gain = (res.cost_at(scale) - again.cost_at(scale)) / ctx.sigma ** 2
         if gain > 0:
             res = again
         if gain < SETTLE_CHI2:
