@@ -82,3 +82,22 @@ def test_a_row_does_not_depend_on_how_many_rows_are_predicted():
     long = predict_rows(y0, 141, **kw)
     for n in (60, 101, 140):
         np.testing.assert_allclose(predict_rows(y0, n, **kw)[5:], long[5:n], rtol=0, atol=1e-9)
+
+
+def test_priors_make_it_a_map_fit_and_say_what_the_logs_determine():
+    # Hummel-like priors of a stated width: CLo's prior centred 0.03 off the planted value with std 0.05. The
+    # logs determine CLo to 2e-4, so the MAP estimate stays at the data's value and its posterior std is a
+    # few thousandths of the prior's; a prior on a parameter they barely see (the release height: the
+    # landing term fixes it to about 0.1 m) keeps a ratio near the data's share
+    starts = [{**_truth(k), "CNr": PLANTED.CNr * 1.02, "CLo": PLANTED.CLo * 0.98} for k in range(len(RELEASES))]
+    priors = {"CLo": (PLANTED.CLo + 0.03, 0.05), "height": (1.1, 1.0)}
+    fit = fit_sensor_flights(_log().flights, spec=FLATBALL_INS, starts=starts, coefficients=("CNr", "CLo"),
+                             max_nfev=60, horizon_rows=(), priors=priors)
+    clo = fit.shared[fit.shared_names.index("CLo")]
+    assert clo == pytest.approx(PLANTED.CLo, abs=3 * fit.shared_std[fit.shared_names.index("CLo")] + 1e-3)
+    assert fit.prior_ratio["CLo"] < 0.05
+    assert set(fit.prior_ratio) == {"CLo", "s1:height", "s2:height"}
+    assert all(0 < fit.prior_ratio[f"{f}:height"] < 1 for f in ("s1", "s2"))
+    with pytest.raises(ValueError, match="prior CLo"):
+        fit_sensor_flights(_log().flights, spec=FLATBALL_INS, starts=starts, coefficients=("CLo",),
+                           priors={"CLo": (0.2, 0.0)})

@@ -7,6 +7,8 @@ Usage::
         [--disc mass=0.175,diameter=0.211,Ia=1.306e-3,Id=6.57e-4] [--prior hummel-long[:WIDTH]]
         [--prior-release height=1.5:0.3,spin=130:30] [--holdout HELD.csv --holdout-window 1.5]
         [--camera height=110,x=76,y=4]
+    frisbee-gym identify LOG.csv --disc ... [--fit CLo,CNr] [--effects auto|none|wind,...]
+        [--holdout HELD.csv --holdout-window 0.5] [--report REPORT.json]      (a sensor log, :mod:`.imucli`)
 
 Also ``python -m frisbee_gym.identify.cli ...``. Exit status: 0 done (a fit that stopped at its
 evaluation cap is reported with ``"converged": false`` and a warning), 2 bad arguments or a malformed
@@ -25,6 +27,7 @@ from .camera import parse_camera
 from .data import DataError, read_flights
 from .effects import EFFECT_NAMES, parse_effects
 from .holdout import holdout_report
+from .imucli import DEFAULT_FIT, DEFAULT_WINDOW_S, is_sensor_log, run_sensor_logs
 from .params import parse_fit
 from .priors import parse_disc, parse_priors
 from .report import _clean as clean_json
@@ -38,10 +41,12 @@ def build_parser() -> argparse.ArgumentParser:
         description="Fit the Hummel (2003) Ch. 3 model and each flight's initial conditions to measured "
         "flights, find structure in the residual, add the candidate effects that explain it, refit, report.",
     )
-    p.add_argument("flights", help="CSV with header flight,t,x,y,z (COM) or flight,t,marker,x,y,z (markers)")
+    p.add_argument("flights", help="CSV with header flight,t,x,y,z (COM) or flight,t,marker,x,y,z (markers), or a "
+                   "sensor log (flight,t,ax,ay,az,gx,gy,gz,p, e.g. from frisbee-gym import-log)")
     p.add_argument("--model", default="hummel-long", choices=MODEL_NAMES, help="declared model to start from")
-    p.add_argument("--fit", default="all",
-                   help="coefficients to fit: all (default), damping (CMq,CRp,CNr), none, or a comma list")
+    p.add_argument("--fit", default=None,
+                   help="coefficients to fit: all (default for tracks), damping (CMq,CRp,CNr), none, or a comma "
+                   f"list (default for sensor logs: {DEFAULT_FIT})")
     p.add_argument("--effects", default="auto",
                    help=f"auto (select from the library), none, or a comma list of {', '.join(EFFECT_NAMES)} "
                    "(added without selection)")
@@ -57,8 +62,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "height (m), vz (vertical release speed, m/s, up > 0), spin (rad/s, clockwise from above > 0), "
                    "wobble (rad/s)")
     p.add_argument("--holdout", help="CSV of held-out flights: predicted from their first --holdout-window s")
-    p.add_argument("--holdout-window", type=float, default=1.5, help="s of each held-out flight used to fit "
-                   "its initial conditions (default 1.5)")
+    p.add_argument("--holdout-window", type=float, default=None, help="s of each held-out flight used to fit "
+                   f"its initial conditions (default 1.5 for tracks, {DEFAULT_WINDOW_S} for sensor logs)")
     p.add_argument("--camera", help="the camera the x, y were seen through, looking down: height=M,x=M,y=M (its "
                    "height above the ground and the ground point below it, public frame); the fit then models "
                    "the parallax of a disc above the ground (default: none, an orthographic top view)")
@@ -73,13 +78,23 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as exc:  # argparse: 0 for --help, 2 for bad arguments
         return int(exc.code or 0)
     try:
-        fit = parse_fit(args.fit)
         effects = parse_effects(args.effects)
+        disc = parse_disc(args.disc)
+        if args.holdout_window is not None and not (args.holdout_window > 0):
+            raise ValueError(f"--holdout-window must be positive, got {args.holdout_window}")
+    except ValueError as exc:
+        print(f"frisbee-gym identify: error: {exc}", file=sys.stderr)
+        return 2
+    log = None if args.quiet else (lambda s: print(s, file=sys.stderr, flush=True))
+    if is_sensor_log(args.flights):
+        return run_sensor_logs(args, effects=effects, disc=disc, log=log)
+    if args.holdout_window is None:
+        args.holdout_window = 1.5
+    try:
+        fit = parse_fit(args.fit or "all")
         disc = parse_disc(args.disc)
         priors = parse_priors(args.prior, args.prior_release)
         camera = parse_camera(args.camera)
-        if not (args.holdout_window > 0):
-            raise ValueError(f"--holdout-window must be positive, got {args.holdout_window}")
     except ValueError as exc:
         print(f"frisbee-gym identify: error: {exc}", file=sys.stderr)
         return 2
@@ -93,7 +108,6 @@ def main(argv: list[str] | None = None) -> int:
             print(f"frisbee-gym identify: error: {path}: {exc}", file=sys.stderr)
             return 2
     data, held = sets[args.flights], sets.get(args.holdout)
-    log = None if args.quiet else (lambda s: print(s, file=sys.stderr, flush=True))
     idn = identify(data, args.model, fit=fit, effects=effects, progress=not args.quiet, log=log,
                    spin_guess=args.spin_guess, disc=disc, priors=priors or None)
     rep = build_report(idn, args.model)

@@ -243,6 +243,38 @@ class FlightResidual:
                                              / self.inv_sig, nan=0.0).ravel(), land])
 
 
+def guess_start(flight: SensorFlight, spec: SensorSpec) -> dict[str, float]:
+    """A first guess of a throw's parameters from its log alone, for :func:`fit_sensor_flight`.
+
+    * ``r`` and ``direction``: the centripetal specific force ``-omega^2 r`` in the board's plane, over
+      the 25 rows after the first 5 of the flight (the board's axes are the sensor's, y and z turned over
+      when it is mounted upside down);
+    * ``roll``: 5 deg right side up, 175 deg inverted, by the sign of the normal specific force (the lift
+      pushes along the disc's top normal);
+    * ``speed`` 12 m/s, ``pitch`` 8 deg, ``aoa`` 0, ``height`` 1 m (the thesis's backhand, Sec. 4.3); the
+      spin, ``p0`` and ``period`` are :func:`fit_sensor_flight`'s defaults (the gyro's, the barometer's,
+      the declared bounds' middle).
+
+    Raises:
+        ValueError: a flight without release or impact rows, or with no finite in-flight rows.
+    """
+    if flight.release_row is None or flight.impact_row is None:
+        raise ValueError(f"flight {flight.name!r} has no release_row or impact_row to guess from")
+    r0, r1 = flight.release_row, flight.impact_row
+    early = flight.data[r0 + 5:min(r0 + 30, r1)]
+    ok = np.all(np.isfinite(early[:, [0, 1, 5]]), axis=1)
+    if not np.any(ok):
+        raise ValueError(f"flight {flight.name!r}: no finite accelerometer and gyro rows after the release")
+    ax, ay, gz = early[ok, 0], early[ok, 1], early[ok, 5]
+    w2 = float(np.median(gz) ** 2)
+    r = float(np.clip(np.median(np.hypot(ax, ay)) / max(w2, 1.0), 0.002, 0.09))
+    ang = np.arctan2(-ay, -ax)
+    direction = spec.sensor_z_up * math.atan2(float(np.mean(np.sin(ang))), float(np.mean(np.cos(ang))))
+    normal = spec.sensor_z_up * float(np.nanmedian(flight.data[r0:r1 + 1, 2]))
+    return dict(speed=12.0, pitch=8.0, roll=5.0 if normal >= 0 else 175.0, aoa=0.0, height=1.0, r=r,
+                direction=direction)
+
+
 def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str, float],
                       model="hummel-long", disc: Disc | None = None, air: Air | None = None,
                       period: float | None = None, coefficients: tuple[str, ...] = (),

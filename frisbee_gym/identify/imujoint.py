@@ -21,12 +21,12 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import least_squares
 
-from frisbee_gym.physics import Air, Disc
+from frisbee_gym.physics import PARAM_INDEX, Air, Disc
 
 from .imufit import _XSCALE, RELEASE_NAMES, FlightResidual, bounds, gauss_newton_std, inside, wrap_angles
 from .sensorlog import SensorFlight, SensorSpec
@@ -58,6 +58,9 @@ class JointSensorFit:
         nfev: residual evaluations (each predicts every flight's log).
         success: whether the solver converged.
         wall_s: the fit's wall time.
+        held: the parameters held (``fit_sensor_flights(held=...)``), as ``(name, value)``.
+        prior_ratio: posterior std over prior std per parameter with a prior (a flight's own as
+            ``"flight:name"``): near 1 the logs say nothing about it, well below 1 they determine it.
     """
 
     flights: tuple[str, ...]
@@ -73,11 +76,13 @@ class JointSensorFit:
     nfev: int
     success: bool
     wall_s: float
+    held: tuple[tuple[str, float], ...] = ()
+    prior_ratio: dict[str, float] = field(default_factory=dict)
 
     def values(self, flight: str) -> dict[str, float]:
-        """Every parameter of one flight (its own and the shared ones) by name."""
+        """Every parameter of one flight (its own, the shared and the held ones) by name."""
         i = self.flights.index(flight)
-        return {**dict(zip(self.shared_names, map(float, self.shared), strict=True)),
+        return {**dict(self.held), **dict(zip(self.shared_names, map(float, self.shared), strict=True)),
                 **dict(zip(self.own_names, map(float, self.own[i]), strict=True))}
 
     def std(self, flight: str) -> dict[str, float]:
@@ -94,6 +99,7 @@ class _Layout:
     shared: tuple[str, ...]
     own: tuple[str, ...]
     n_flights: int
+    held: tuple[tuple[str, float], ...] = ()  # parameters held at these values, in no flight's vector
 
     @property
     def n(self) -> int:
@@ -104,7 +110,7 @@ class _Layout:
         return slice(a, a + len(self.own))
 
     def flight_values(self, u: np.ndarray, i: int) -> dict[str, float]:
-        return {**dict(zip(self.shared, u[: len(self.shared)], strict=True)),
+        return {**dict(self.held), **dict(zip(self.shared, u[: len(self.shared)], strict=True)),
                 **dict(zip(self.own, u[self.own_slice(i)], strict=True))}
 
 
@@ -112,7 +118,10 @@ def fit_sensor_flights(flights: Sequence[SensorFlight], *, spec: SensorSpec, sta
                        coefficients: tuple[str, ...] = (), model="hummel-long", disc: Disc | None = None,
                        air: Air | None = None, period: float | None = None, scale: Sequence | None = None,
                        rtol: float = 1e-8, max_nfev: int = 60, horizon_rows: tuple[int, ...] = (40, 80, 160),
-                       log=None) -> JointSensorFit:
+                       own_coefficients: tuple[str, ...] = (), held: Mapping[str, float] | None = None,
+                       rows: int | None = None, typical: Mapping[str, float] | None = None,
+                       limits: Mapping[str, tuple[float, float]] | None = None,
+                       priors: Mapping[str, tuple[float, float]] | None = None, log=None) -> JointSensorFit:
     """Fit several flights of one board and disc together (module docstring).
 
     Args:
@@ -131,6 +140,18 @@ def fit_sensor_flights(flights: Sequence[SensorFlight], *, spec: SensorSpec, sta
         horizon_rows: the stages fit each flight's first this many rows after its release, then more, then
             all (a continuation, as :func:`.imufit.fit_sensor_flight`'s: the minimum is narrow in the
             period and the phase, its basin wide only early on).
+        own_coefficients: parameter-matrix columns each flight has its own value of (an effect seen in
+            each throw's own frame, e.g. a wind: the logs carry no heading).
+        held: parameters held at these values in every flight (e.g. the board and the coefficients of an
+            earlier fit, when only a held-out throw's release is fitted); they leave the vector.
+        rows: fit only each flight's first this many rows after its release (None: to the impact, the
+            landing included); the stages then stop there.
+        typical: the solver's scale of parameters it has none for (an effect's columns; default
+            ``max(|start|, 1e-4)``).
+        limits: ``(low, high)`` bounds of parameters :func:`.imufit.bounds` has none for (an effect's).
+        priors: Gaussian priors ``name -> (mean, std)`` on shared parameters and on every flight's own (one
+            residual row ``(value - mean) / std`` each): the fit is then a MAP estimate, and the result's
+            ``prior_ratio`` is the posterior std over the prior's.
         log: a callable taking a line of progress, or None.
 
     Returns:
@@ -145,24 +166,31 @@ def fit_sensor_flights(flights: Sequence[SensorFlight], *, spec: SensorSpec, sta
     if len(starts) != len(flights):
         raise ValueError(f"{len(flights)} flights but {len(starts)} starts: give one start per flight")
     scales = [None] * len(flights) if scale is None else list(scale)
-    res = [FlightResidual(f, spec=spec, model=model, disc=disc, air=air, period=period, coefficients=coefficients,
+    held = dict(held or {})
+    # the parameter-matrix columns a flight's prediction sets: the fitted ones and the held ones (a held
+    # coefficient is the model's, not the declared preset's)
+    columns = tuple(dict.fromkeys((*coefficients, *own_coefficients, *(k for k in held if k in PARAM_INDEX))))
+    res = [FlightResidual(f, spec=spec, model=model, disc=disc, air=air, period=period, coefficients=columns,
                           scale=s, rtol=rtol) for f, s in zip(flights, scales, strict=True)]
-    lay = _Layout(shared=SHARED_BOARD + tuple(coefficients),
-                  own=tuple(n for n in OWN if n != "period" or period is None), n_flights=len(flights))
+    lay = _Layout(shared=tuple(n for n in SHARED_BOARD + tuple(coefficients) if n not in held),
+                  own=tuple(n for n in OWN + tuple(own_coefficients) if (n != "period" or period is None)
+                            and n not in held),
+                  n_flights=len(flights), held=tuple(held.items()))
     for f, st in zip(flights, starts, strict=True):
         missing = [n for n in lay.shared + lay.own if n not in st]
         if missing:
             raise ValueError(f"the start of flight {f.name!r} lacks {', '.join(missing)}")
-    u0, lo, hi, xs = _start(lay, starts, spec)
+    u0, lo, hi, xs = _start(lay, starts, spec, typical or {}, limits or {})
 
-    stages = sorted(set(horizon_rows)) + [None]
+    stages = [h for h in sorted(set(horizon_rows)) if rows is None or h < rows] + [rows]
+    prior = _PriorRows.of(lay, priors or {}, u0, xs)
     z = np.zeros(lay.n)
     zlo, zhi = (lo - u0) / xs, (hi - u0) / xs
     with one_blas_thread():
         # each flight's own parameters first, with the shared ones held at the flights' median: a flight's
         # minimum is narrow in its period and phase, and the median moves it off its own
         for i in range(lay.n_flights):
-            z[lay.own_slice(i)] = _own_fit(z, i, u0, xs, zlo, zhi, lay, res, max_nfev)
+            z[lay.own_slice(i)] = _own_fit(z, i, u0, xs, zlo, zhi, lay, res, max_nfev, rows)
         for h in stages:
             def flight_res(u: np.ndarray, i: int, h=h) -> np.ndarray:
                 fr = res[i]
@@ -170,10 +198,10 @@ def fit_sensor_flights(flights: Sequence[SensorFlight], *, spec: SensorSpec, sta
 
             def fun(z: np.ndarray, flight_res=flight_res) -> np.ndarray:
                 u = u0 + xs * z
-                return np.concatenate([flight_res(u, i) for i in range(len(res))])
+                return np.concatenate([flight_res(u, i) for i in range(len(res))] + [prior.rows(z)])
 
             def jac(z: np.ndarray, flight_res=flight_res) -> np.ndarray:
-                return _block_jacobian(z, u0, xs, lay, flight_res, lo, hi)
+                return np.vstack([_block_jacobian(z, u0, xs, lay, flight_res, lo, hi), prior.jac])
 
             sol = least_squares(fun, z, jac=jac, bounds=(zlo, zhi), method="trf", max_nfev=max_nfev, xtol=1e-12,
                                 ftol=1e-12)
@@ -184,23 +212,67 @@ def fit_sensor_flights(flights: Sequence[SensorFlight], *, spec: SensorSpec, sta
     u = wrap_angles(lay.shared + lay.own * lay.n_flights, u0 + xs * sol.x)
     if log:
         log(f"joint fit of {len(res)} flights: chi2 {2 * sol.cost:.5g}, {sol.nfev} evaluations, {sol.message}")
-    return _result(lay, res, flights, sol, u, xs, flight_res, time.perf_counter() - t_start)
+    return _result(lay, res, flights, sol, u, xs, flight_res, time.perf_counter() - t_start, prior)
 
 
-def _own_fit(z, i, u0, xs, zlo, zhi, lay: _Layout, res, max_nfev: int) -> np.ndarray:
-    """Flight ``i``'s own parameters fitted on its rows, everything else held at ``z``."""
+@dataclass(frozen=True)
+class _PriorRows:
+    """The priors' residual rows ``(u[idx] - mean) / std``, linear in the solver's ``z``."""
+
+    idx: np.ndarray
+    names: tuple[str, ...]
+    std: np.ndarray
+    c: np.ndarray  # rows at z = 0
+    jac: np.ndarray  # (n_priors, n)
+
+    @classmethod
+    def of(cls, lay: _Layout, priors: Mapping[str, tuple[float, float]], u0: np.ndarray, xs: np.ndarray
+           ) -> _PriorRows:
+        for k, (m, sd) in priors.items():
+            if not (np.isfinite(m) and np.isfinite(sd) and sd > 0):
+                raise ValueError(f"prior {k}: mean {m!r} and std {sd!r} must be finite with std > 0")
+        idx, names = [], []
+        for k, n in enumerate(lay.shared):
+            if n in priors:
+                idx.append(k)
+                names.append(n)
+        for i in range(lay.n_flights):
+            sl = lay.own_slice(i)
+            for k, n in zip(range(sl.start, sl.stop), lay.own, strict=True):
+                if n in priors:
+                    idx.append(k)
+                    names.append(f"{i}:{n}")
+        idx = np.array(idx, dtype=int)
+        key = [n.split(":")[-1] for n in names]
+        mean = np.array([priors[n][0] for n in key], dtype=float)
+        std = np.array([priors[n][1] for n in key], dtype=float)
+        jac = np.zeros((len(idx), lay.n))
+        jac[np.arange(len(idx)), idx] = xs[idx] / std if len(idx) else 0.0
+        return cls(idx=idx, names=tuple(names), std=std, c=(u0[idx] - mean) / std, jac=jac)
+
+    def rows(self, z: np.ndarray) -> np.ndarray:
+        return self.c + self.jac @ z
+
+
+def _own_fit(z, i, u0, xs, zlo, zhi, lay: _Layout, res, max_nfev: int, rows: int | None) -> np.ndarray:
+    """Flight ``i``'s own parameters fitted on its rows (its first ``rows``, None all), everything else held
+    at ``z``."""
     sl = lay.own_slice(i)
+    fr = res[i]
+    h = None if rows is None or fr.r0 + rows > fr.r1 else fr.r0 + rows
 
     def fun(zo: np.ndarray) -> np.ndarray:
         zz = z.copy()
         zz[sl] = zo
-        return res[i].residual(lay.flight_values(u0 + xs * zz, i))
+        return fr.residual(lay.flight_values(u0 + xs * zz, i), h)
 
     return least_squares(fun, z[sl], bounds=(zlo[sl], zhi[sl]), method="trf", max_nfev=max_nfev).x
 
 
-def _start(lay: _Layout, starts: Sequence[Mapping[str, float]], spec: SensorSpec):
-    """The solver's start ``u0`` (shared: the median over the flights), bounds and scales."""
+def _start(lay: _Layout, starts: Sequence[Mapping[str, float]], spec: SensorSpec, typical: Mapping[str, float],
+           limits: Mapping[str, tuple[float, float]]):
+    """The solver's start ``u0`` (shared: the median over the flights), bounds (``limits`` where
+    :func:`.imufit.bounds` has none) and scales."""
     shared = [float(np.median([st[n] for st in starts])) for n in lay.shared]
     u0 = np.concatenate([shared] + [[float(st[n]) for n in lay.own] for st in starts])
     lo = np.full(lay.n, -np.inf)
@@ -211,9 +283,12 @@ def _start(lay: _Layout, starts: Sequence[Mapping[str, float]], spec: SensorSpec
         k = len(lay.shared)
         lo[:k], hi[:k] = np.maximum(lo[:k], blo[:k]), np.minimum(hi[:k], bhi[:k])
         lo[lay.own_slice(i)], hi[lay.own_slice(i)] = blo[k:], bhi[k:]
-    u0 = inside(u0, lo, hi)
     names = lay.shared + lay.own * lay.n_flights
-    xs = np.array([_XSCALE.get(n, max(abs(v), 1e-4)) for n, v in zip(names, u0, strict=True)])
+    for k, n in enumerate(names):
+        if n in limits:
+            lo[k], hi[k] = max(lo[k], limits[n][0]), min(hi[k], limits[n][1])
+    u0 = inside(u0, lo, hi)
+    xs = np.array([_XSCALE.get(n, typical.get(n, max(abs(v), 1e-4))) for n, v in zip(names, u0, strict=True)])
     return u0, lo, hi, xs
 
 
@@ -240,7 +315,8 @@ def _block_jacobian(z, u0, xs, lay: _Layout, flight_res, lo, hi) -> np.ndarray:
     return J
 
 
-def _result(lay: _Layout, res, flights, sol, u, xs, flight_res, wall_s: float) -> JointSensorFit:
+def _result(lay: _Layout, res, flights, sol, u, xs, flight_res, wall_s: float, prior: _PriorRows
+            ) -> JointSensorFit:
     """The fit's record: values, Gauss-Newton standard deviations ``sqrt(diag((J^T J)^-1) chi^2 / dof)``,
     per-flight misfits."""
     r = [flight_res(u, i) for i in range(lay.n_flights)]
@@ -252,11 +328,16 @@ def _result(lay: _Layout, res, flights, sol, u, xs, flight_res, wall_s: float) -
     k = len(lay.shared)
     own = np.array([u[lay.own_slice(i)] for i in range(lay.n_flights)])
     own_std = np.array([std[lay.own_slice(i)] for i in range(lay.n_flights)])
+    ratio = {}
+    for k, name, sd in zip(prior.idx, prior.names, prior.std, strict=True):
+        who, _, pname = name.rpartition(":")
+        ratio[pname if not who else f"{flights[int(who)].name}:{pname}"] = float(std[k] / sd)
     if not np.all(np.isfinite(u)):
         raise FloatingPointError("the joint sensor fit ended at a non-finite parameter")
     return JointSensorFit(flights=tuple(f.name for f in flights), shared_names=lay.shared, shared=u[:k].copy(),
                           shared_std=std[:k].copy(), own_names=lay.own, own=own, own_std=own_std, rms=rms,
-                          chi2=chi2, dof=dof, nfev=int(sol.nfev), success=bool(sol.success), wall_s=wall_s)
+                          chi2=chi2, dof=dof, nfev=int(sol.nfev), success=bool(sol.success), wall_s=wall_s,
+                          held=lay.held, prior_ratio=ratio)
 
 
 def release_table(fit: JointSensorFit) -> dict[str, dict]:
