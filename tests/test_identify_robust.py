@@ -18,7 +18,7 @@ found it.
 
 These runs take most of an hour of CPU on 2 cores, so they are marked ``robustness`` and left out of the
 default run (``addopts`` in pyproject.toml). ``.ci/run`` runs the round-off cases (the three sets, each
-variant a test of its own so that the whole loops spread over the two workers; 31 minutes) as a
+variant a test of its own so that the whole loops spread over the two workers; 31-40 minutes) as a
 gating step of its own; the drives' case is an expected failure (a known knife edge,
 ``DRIVES_KNIFE_EDGE``). The noise draws run by hand:
 ``python -m pytest -q -n 2 -m robustness tests/test_identify_robust.py`` runs the whole file.

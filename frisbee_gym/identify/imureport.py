@@ -124,7 +124,7 @@ def holdout_logs(idn: SensorIdentification, held: Sequence[SensorFlight]) -> dic
     out = {}
     for f in held:
         hb = predict_from_log(idn.settings, f, idn.model_before, idn.before)
-        ha = predict_from_log(idn.settings, f, idn.model_after, idn.after)
+        ha = hb if idn.after is idn.before else predict_from_log(idn.settings, f, idn.model_after, idn.after)
         out[f.name] = {"rms_before": channel_table(hb.rms), "rms_after": channel_table(ha.rms),
                        "flight_time_error_before_s": hb.flight_time_s - hb.flight_time_log_s,
                        "flight_time_error_after_s": ha.flight_time_s - ha.flight_time_log_s,
