@@ -131,7 +131,11 @@ def _one_thread(data: FlightSet, tmp_path: Path, real: bool) -> dict:
 #: 59.863 mm (1.2 %), reversed 63.100 mm (4.1 %), along the valley where the data trade against the
 #: releases' priors. Since every comparison is on one objective and the declared fit is settled on the
 #: objective whose minimum has the residual scale it weights the priors with (select.declared_fit, 2026-12-24
-#: evening): 60.586 / 61.242 / 61.070 mm, three minima 0.8-1.1 % apart (docs/identify.md).
+#: evening): 60.586 / 61.242 / 61.070 mm, three minima 0.8-1.1 % apart (docs/identify.md). On one
+#: objective the as-read and perturbed fits cost the same to 0.6 chi^2 while their data parts differ by
+#: 68 chi^2: a valley where the data trade against the releases' priors, which plain least-squares
+#: restarts walk along (60.16 / 60.33 mm) but which leaves the reversed fit in a basin 125 chi^2 above
+#: (61.77 mm): "What the three minima are" in docs/identify.md.
 DRIVES_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the drives' declared fit ends in one of three nearby "
                                       "minima, 60.586 mm as read, 61.242 mm perturbed 1e-9 (+1.08 %), 61.070 mm "
                                       "reversed (+0.80 %), against the 1 % asked (measured 2026-12-24 evening, "

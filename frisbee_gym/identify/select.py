@@ -381,6 +381,12 @@ def _settled_self_consistent(ctx: SelectionContext, res: FitResult, scale: float
         if abs(new - scale) <= SCALE_RTOL * scale:
             break
         scale = new
+    # where no restart on the last objective beat the fit of an earlier one, the fit is kept but stated
+    # on the last objective: its scale is the one every later fit holds (identify), so the selection's
+    # objective is the self-consistent one (the perturbed drives kept 70.7 mm, as read 43.9 mm, their
+    # fits' own scales 44.3 and 43.8 mm)
+    if res.prior_sigma_m != scale:
+        res = replace(res, cost=res.cost_at(scale), prior_sigma_m=scale)
     return res
 
 
