@@ -14,6 +14,12 @@ Usage: ``python benchmarks/bench_identify.py [--repeat 3] [--flights 3] [--rate 
 with the ``shear`` effect from that solution, against an anchor of one batched simulation of the two throws;
 target <= 5 minutes each.
 
+``--sensor``: instead, the joint fit of the three instrumented-Ultrastar logs (tests/data/flatball-ins: a
+backhand, a forehand and a hammer) as ``frisbee-gym identify`` runs it with the declared model (each log's
+own fit from its start, spread over ``--workers`` processes, then the joint fit with the coefficients
+shared, ``CLo,CNr``), against an anchor of one prediction of the three logs' rows; target <= 5 minutes
+(issue 20).
+
 ``--seeds 12,31,32,33,34``: instead, the whole loop (:func:`frisbee_gym.identify.select.identify`) on the
 test suite's wind and control sets (tests/test_identify_robust.py) for each noise seed, and how often each
 effect is chosen, with the wall time of each run.
@@ -77,6 +83,49 @@ def real() -> None:
               f"{'met' if wall <= 300 else 'NOT met'}")
 
 
+def sensor(workers: int | None) -> None:
+    """The three real sensor logs, fitted jointly (see the module docstring); ``workers`` processes for the
+    logs' own fits (None: one per log, at most the cores)."""
+    from frisbee_gym.identify.imucli import DEFAULT_FIT, log_starts
+    from frisbee_gym.identify.imujoint import fit_sensor_flights
+    from frisbee_gym.identify.imuloop import identify_sensor_logs
+    from frisbee_gym.identify.params import parse_fit
+    from frisbee_gym.identify.sensorlog import import_logs
+
+    raw = sorted((REAL.parent / "flatball-ins").glob("2025-08-31-00*.csv"))
+    slog = import_logs(raw)
+    rows = sum(f.impact_row - f.release_row for f in slog.flights)
+    print(f"flatball-ins {', '.join(f.name for f in slog.flights)}: {rows} rows in flight; cpu count "
+          f"{os.cpu_count()}, load average {os.getloadavg()[0]:.1f}")
+    coefficients = parse_fit(DEFAULT_FIT)
+    kw = dict(model="hummel-long", disc=None, air=None)
+    t0 = time.perf_counter()
+    starts = log_starts(slog.flights, slog.sensor, coefficients=coefficients, workers=workers, **kw)
+    t_own = time.perf_counter() - t0
+    # the anchor: one joint prediction of every row (a fit capped at one evaluation, from the starts)
+    fit_sensor_flights(slog.flights, spec=slog.sensor, starts=starts, coefficients=coefficients, max_nfev=1,
+                       horizon_rows=(), **kw)  # warm up
+    t0 = time.perf_counter()
+    fit_sensor_flights(slog.flights, spec=slog.sensor, starts=starts, coefficients=coefficients, max_nfev=1,
+                       horizon_rows=(), **kw)
+    t_one = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    fit = fit_sensor_flights(slog.flights, spec=slog.sensor, starts=starts, coefficients=coefficients, **kw)
+    t_joint = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    identify_sensor_logs(slog.flights, spec=slog.sensor, starts=starts, coefficients=coefficients, effects=(), **kw)
+    t_loop = time.perf_counter() - t0
+    total = t_own + t_joint
+    print(f"anchor: one evaluation of the three logs (a fit capped at 1)   {t_one:8.2f} s")
+    print(f"each log's own fit from its start (three, {workers or 'default'} workers)         {t_own:8.1f} s = "
+          f"{t_own / t_one:6.0f} x anchor")
+    print(f"the joint fit ({fit.nfev} evaluations, chi2/dof {float(fit.chi2.sum()) / fit.dof:.4g})      "
+          f"{t_joint:8.1f} s = {t_joint / t_one:6.0f} x anchor")
+    print(f"the loop's declared stage (two paths, leave-one-log-out)      {t_loop:8.1f} s = "
+          f"{t_loop / t_one:6.0f} x anchor")
+    print(f"own fits + joint fit {total:.0f} s; target <= 300 s: {'met' if total <= 300 else 'NOT met'}")
+
+
 def seeds(seed_list: list[int]) -> None:
     """How often the loop chooses each effect over noise draws (see the module docstring)."""
     from collections import Counter
@@ -107,6 +156,9 @@ def main() -> None:
     ap.add_argument("--flights", type=int, default=3)
     ap.add_argument("--rate", type=float, default=200.0)
     ap.add_argument("--real", action="store_true", help="the two measured shotshaper drives instead")
+    ap.add_argument("--sensor", action="store_true", help="the three instrumented-Ultrastar logs instead")
+    ap.add_argument("--workers", type=int, default=None,
+                    help="--sensor: processes for the logs' own fits (default one per log, at most the cores)")
     ap.add_argument("--seeds", help="comma list of noise seeds: the loop's choices on the wind and control sets")
     args = ap.parse_args()
     if args.seeds:
@@ -114,6 +166,9 @@ def main() -> None:
         return
     if args.real:
         real()
+        return
+    if args.sensor:
+        sensor(args.workers)
         return
     data, truth = make_flights(THESIS_LIKE[: args.flights], noise_m=0.002, seed=1, rate_hz=args.rate)
     n = sum(len(f.t) for f in data.flights)

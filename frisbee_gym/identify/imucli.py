@@ -8,7 +8,11 @@ A converted log carries its sensor's facts (its ``# sensor:`` line), so nothing 
 
 from __future__ import annotations
 
+import os
 import sys
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
 from pathlib import Path
 
 from .data import DataError
@@ -21,7 +25,8 @@ from .report import _clean as clean_json
 from .report import write_report
 from .sensorlog import _MAGIC, SensorFlight, SensorSpec, read_sensor_log
 
-__all__ = ["DEFAULT_FIT", "DEFAULT_WINDOW_S", "is_sensor_log", "one_log_start", "run_sensor_logs", "sensor_priors"]
+__all__ = ["DEFAULT_FIT", "DEFAULT_WINDOW_S", "is_sensor_log", "log_starts", "one_log_start", "run_sensor_logs",
+           "sensor_priors"]
 
 #: the coefficients fitted on sensor logs unless ``--fit`` says otherwise: the lift at zero angle of attack
 #: (the normal force's level) and the spin-down (the gyro's decay), what the logs fix best (with five free,
@@ -53,11 +58,57 @@ def one_log_start(flight: SensorFlight, spec: SensorSpec, *, coefficients: tuple
                   log=None) -> dict[str, float]:
     """A throw's start for the joint fit: its own fit (:func:`.imufit.fit_sensor_flight`) from
     :func:`.imufit.guess_start`."""
+    start, line = _own_start(flight, spec, coefficients, model, disc, air)
+    if log:
+        log(line)
+    return start
+
+
+def _own_start(flight: SensorFlight, spec: SensorSpec, coefficients: tuple[str, ...], model, disc, air
+               ) -> tuple[dict[str, float], str]:
+    """:func:`one_log_start`'s start and its progress line (a top-level function: a worker process runs it)."""
     fit = fit_sensor_flight(flight, spec=spec, guess=guess_start(flight, spec), coefficients=coefficients,
                             model=model, disc=disc, air=air)
-    if log:
-        log(f"{flight.name}: its own fit, chi2/dof {fit.chi2 / fit.dof:.4g}")
-    return dict(zip(fit.names, map(float, fit.values), strict=True))
+    return (dict(zip(fit.names, map(float, fit.values), strict=True)),
+            f"{flight.name}: its own fit, chi2/dof {fit.chi2 / fit.dof:.4g}")
+
+
+def log_starts(flights: Sequence[SensorFlight], spec: SensorSpec, *, coefficients: tuple[str, ...], model, disc,
+               air, workers: int | None = None, log=None) -> list[dict[str, float]]:
+    """:func:`one_log_start` for every throw, the throws' own fits spread over ``workers`` processes.
+
+    Args:
+        flights: the throws.
+        spec: the sensor's declared facts.
+        coefficients: the coefficients each own fit frees beside the release.
+        model: the declared model.
+        disc: the disc (None: the thesis's Ultrastar).
+        air: the air (None: standard, still).
+        workers: processes (default: one per throw, at most the machine's cores; 1: in this process). Each
+            fit is the same computation in any process (one BLAS thread, no shared state), so the starts do
+            not depend on ``workers``.
+        log: a callable taking a line of progress, or None.
+
+    Returns:
+        Per throw, in the order given, its start by parameter name.
+
+    Raises:
+        ValueError: ``workers`` below 1.
+    """
+    if workers is None:
+        workers = min(len(flights), os.cpu_count() or 1)
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers!r}")
+    args = [(f, spec, tuple(coefficients), model, disc, air) for f in flights]
+    if workers == 1 or len(flights) < 2:
+        done = [_own_start(*a) for a in args]
+    else:  # spawn, not fork: a forked numba or BLAS thread pool is not safe to reuse
+        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+            done = list(pool.map(_own_start, *zip(*args, strict=True)))
+    for _, line in done:
+        if log:
+            log(line)
+    return [start for start, _ in done]
 
 
 def _read(path: str) -> tuple[tuple[SensorFlight, ...], SensorSpec]:
@@ -108,7 +159,7 @@ def run_sensor_logs(args, *, effects, disc, log) -> int:
         return 2
     window = args.holdout_window if args.holdout_window is not None else DEFAULT_WINDOW_S
     kw = dict(model=args.model, disc=disc, air=None)
-    starts = [one_log_start(f, spec, coefficients=coefficients, log=log, **kw) for f in flights]
+    starts = log_starts(flights, spec, coefficients=coefficients, log=log, **kw)
     idn = identify_sensor_logs(flights, spec=spec, starts=starts, coefficients=coefficients, effects=effects,
                                window_s=window, log=log, priors=priors, **kw)
     rep = sensor_report(idn, flights, model=args.model)
