@@ -105,10 +105,12 @@ def sensor(workers: int | None) -> None:
     # the anchor: one joint prediction of every row (a fit capped at one evaluation, from the starts)
     fit_sensor_flights(slog.flights, spec=slog.sensor, starts=starts, coefficients=coefficients, max_nfev=1,
                        horizon_rows=(), **kw)  # warm up
-    t0 = time.perf_counter()
-    fit_sensor_flights(slog.flights, spec=slog.sensor, starts=starts, coefficients=coefficients, max_nfev=1,
-                       horizon_rows=(), **kw)
-    t_one = time.perf_counter() - t0
+    t_one = math.inf
+    for _ in range(3):  # best of three: one call is a fraction of a second, which a load spike can double
+        t0 = time.perf_counter()
+        fit_sensor_flights(slog.flights, spec=slog.sensor, starts=starts, coefficients=coefficients, max_nfev=1,
+                           horizon_rows=(), **kw)
+        t_one = min(t_one, time.perf_counter() - t0)
     t0 = time.perf_counter()
     fit = fit_sensor_flights(slog.flights, spec=slog.sensor, starts=starts, coefficients=coefficients, **kw)
     t_joint = time.perf_counter() - t0
@@ -116,7 +118,7 @@ def sensor(workers: int | None) -> None:
     identify_sensor_logs(slog.flights, spec=slog.sensor, starts=starts, coefficients=coefficients, effects=(), **kw)
     t_loop = time.perf_counter() - t0
     total = t_own + t_joint
-    print(f"anchor: one evaluation of the three logs (a fit capped at 1)   {t_one:8.2f} s")
+    print(f"anchor: one evaluation of the three logs (a fit capped at 1, best of 3)   {t_one:8.2f} s")
     print(f"each log's own fit from its start (three, {workers or 'default'} workers)         {t_own:8.1f} s = "
           f"{t_own / t_one:6.0f} x anchor")
     print(f"the joint fit ({fit.nfev} evaluations, chi2/dof {float(fit.chi2.sum()) / fit.dof:.4g})      "

@@ -1,6 +1,7 @@
-"""The throws' own fits that start the joint fit on sensor logs (``identify.imucli.log_starts``): spread over
-worker processes, they give the starts of the same fits run in turn, to the last bit (each fit is one
-deterministic computation, with one BLAS thread, whatever process runs it)."""
+"""The throws' own fits that start the joint fit on sensor logs (``identify.imucli.log_starts``): with each
+fit's starts spread over worker processes, they give the fits run in one process, to the last bit (each
+start is one deterministic computation, with one BLAS thread, whatever process runs it, and the fit reads
+the starts' results in their order, stopping where a single process stops)."""
 
 from __future__ import annotations
 

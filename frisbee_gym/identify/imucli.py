@@ -11,7 +11,7 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
 
@@ -64,18 +64,19 @@ def one_log_start(flight: SensorFlight, spec: SensorSpec, *, coefficients: tuple
     return start
 
 
-def _own_start(flight: SensorFlight, spec: SensorSpec, coefficients: tuple[str, ...], model, disc, air
-               ) -> tuple[dict[str, float], str]:
-    """:func:`one_log_start`'s start and its progress line (a top-level function: a worker process runs it)."""
+def _own_start(flight: SensorFlight, spec: SensorSpec, coefficients: tuple[str, ...], model, disc, air,
+               pool: Executor | None = None) -> tuple[dict[str, float], str]:
+    """:func:`one_log_start`'s start and its progress line; ``pool``: the fit's starts run there."""
     fit = fit_sensor_flight(flight, spec=spec, guess=guess_start(flight, spec), coefficients=coefficients,
-                            model=model, disc=disc, air=air)
+                            model=model, disc=disc, air=air, pool=pool)
     return (dict(zip(fit.names, map(float, fit.values), strict=True)),
             f"{flight.name}: its own fit, chi2/dof {fit.chi2 / fit.dof:.4g}")
 
 
 def log_starts(flights: Sequence[SensorFlight], spec: SensorSpec, *, coefficients: tuple[str, ...], model, disc,
                air, workers: int | None = None, log=None) -> list[dict[str, float]]:
-    """:func:`one_log_start` for every throw, the throws' own fits spread over ``workers`` processes.
+    """:func:`one_log_start` for every throw, in turn, each fit's independent starts (its row periods, then
+    its spin phases) spread over ``workers`` processes.
 
     Args:
         flights: the throws.
@@ -84,9 +85,9 @@ def log_starts(flights: Sequence[SensorFlight], spec: SensorSpec, *, coefficient
         model: the declared model.
         disc: the disc (None: the thesis's Ultrastar).
         air: the air (None: standard, still).
-        workers: processes (default: one per throw, at most the machine's cores; 1: in this process). Each
-            fit is the same computation in any process (one BLAS thread, no shared state), so the starts do
-            not depend on ``workers``.
+        workers: processes (default: the machine's cores; 1: in this process). Each start is the same
+            computation in any process (one BLAS thread, no shared state) and the starts' results are read
+            in their order, so the throws' starts do not depend on ``workers``.
         log: a callable taking a line of progress, or None.
 
     Returns:
@@ -96,19 +97,21 @@ def log_starts(flights: Sequence[SensorFlight], spec: SensorSpec, *, coefficient
         ValueError: ``workers`` below 1.
     """
     if workers is None:
-        workers = min(len(flights), os.cpu_count() or 1)
+        workers = os.cpu_count() or 1
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers!r}")
-    args = [(f, spec, tuple(coefficients), model, disc, air) for f in flights]
-    if workers == 1 or len(flights) < 2:
-        done = [_own_start(*a) for a in args]
-    else:  # spawn, not fork: a forked numba or BLAS thread pool is not safe to reuse
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            done = list(pool.map(_own_start, *zip(*args, strict=True)))
-    for _, line in done:
-        if log:
-            log(line)
-    return [start for start, _ in done]
+    kw = dict(coefficients=tuple(coefficients), model=model, disc=disc, air=air)
+    if workers == 1:
+        return [one_log_start(f, spec, log=log, **kw) for f in flights]
+    # spawn, not fork: a forked numba or BLAS thread pool is not safe to reuse
+    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+        out = []
+        for f in flights:
+            start, line = _own_start(f, spec, pool=pool, **kw)
+            if log:
+                log(line)
+            out.append(start)
+    return out
 
 
 def _read(path: str) -> tuple[tuple[SensorFlight, ...], SensorSpec]:

@@ -24,7 +24,9 @@ reaches the ground half a row after ``impact_row``, within :data:`LANDING_M`.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from concurrent.futures import Executor
+from contextlib import closing
 from dataclasses import dataclass
 
 import numpy as np
@@ -275,12 +277,66 @@ def guess_start(flight: SensorFlight, spec: SensorSpec) -> dict[str, float]:
                 direction=direction)
 
 
+def _continuation(fr: FlightResidual, names: tuple[str, ...], u0: np.ndarray, xs: np.ndarray, horizons: tuple[int, ...],
+                  max_nfev: int, free: np.ndarray | None, z: np.ndarray, zl: np.ndarray, zh: np.ndarray):
+    """One start of :func:`fit_sensor_flight`: least squares over the growing ``horizons``, on the invariant
+    channels (``free``: the parameters solved for, the others held at ``u0``) or on every channel (None).
+    Returns the last horizon's result and one progress line per horizon (a top-level function: a worker
+    process runs it)."""
+    r0 = fr.r0
+    if free is None:
+        def fun(zz, h):
+            return fr.residual(dict(zip(names, u0 + xs * zz, strict=True)), h)
+    else:
+        def fun(zf, h):
+            zz = np.zeros(len(names))
+            zz[free] = zf
+            return fr.invariant_residual(dict(zip(names, u0 + xs * zz, strict=True)), h)
+    lines = []
+    with one_blas_thread():
+        for h in horizons:
+            res = least_squares(fun, z, bounds=(zl, zh), max_nfev=max_nfev, args=(h,))
+            z = res.x
+            lines.append(f"  rows to {h - r0}: chi2 {2 * res.cost:.4g}, {res.nfev} evaluations")
+    return res, lines
+
+
+@dataclass(frozen=True)
+class _Runs:
+    """What every start of one :func:`fit_sensor_flight` shares, and where the starts run."""
+
+    fr: FlightResidual
+    names: tuple[str, ...]
+    u0: np.ndarray
+    xs: np.ndarray
+    horizons: tuple[int, ...]
+    max_nfev: int
+    pool: Executor | None
+
+    def solve_each(self, starts: list[np.ndarray], *, free: np.ndarray | None, zl: np.ndarray, zh: np.ndarray
+                   ) -> Iterator:
+        """:func:`_continuation` from each start, yielded in the starts' order. With a pool every start is
+        submitted at once; those not begun when the caller stops reading are cancelled."""
+        head = (self.fr, self.names, self.u0, self.xs, self.horizons, self.max_nfev, free)
+        if self.pool is None or len(starts) < 2:
+            for z in starts:
+                yield _continuation(*head, z, zl, zh)
+            return
+        futures = [self.pool.submit(_continuation, *head, z, zl, zh) for z in starts]
+        try:
+            for f in futures:
+                yield f.result()
+        finally:
+            for f in futures:
+                f.cancel()
+
+
 def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str, float],
                       model="hummel-long", disc: Disc | None = None, air: Air | None = None,
                       period: float | None = None, coefficients: tuple[str, ...] = (),
                       scale: np.ndarray | None = None, rtol: float = 1e-8, max_nfev: int = 200,
                       n_phases: int = 12, n_periods: int = 4, horizon_rows: tuple[int, ...] = (40, 80, 160),
-                      log=None) -> SensorFit:
+                      pool: Executor | None = None, log=None) -> SensorFit:
     """Fit one flight's rows from its release to its impact (:data:`FIT_NAMES`, module docstring).
 
     Args:
@@ -299,6 +355,8 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
             tests 3 of 12 starts reach the minimum, not the ones nearest the true phase).
         n_periods: row periods, spread over the declared bounds, the first stage starts from (period free).
         horizon_rows: each stage fits the first this many rows after the release, then more, then all.
+        pool: a ``concurrent.futures`` executor of processes to run the stages' starts in, or None: in turn,
+            here. The fit does not depend on it.
         log: a callable taking a line of progress, or None.
 
     The fit runs in two stages: first on what neither the spin angle nor the board's direction changes
@@ -331,34 +389,16 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
 
     # the solver works in z = (u - u0) / xs: dimensionless, so that its step tolerance means the same for
     # every parameter (in u, p0's 1e5 Pa would make any period step look converged)
-    def residual(z, h):
-        return fr.residual(dict(zip(names, u0 + xs * z, strict=True)), h)
-
     fixed = [names.index(n) for n in ("direction", "phase")]
     free = np.array([i for i in range(len(names)) if i not in fixed])
     zlo, zhi = (lo - u0) / xs, (hi - u0) / xs
-
-    def residual_invariant(zf, h):
-        z = np.zeros(len(names))
-        z[free] = zf
-        return fr.invariant_residual(dict(zip(names, u0 + xs * z, strict=True)), h)
-
     # each stage grows the rows it fits (a continuation): the minimum is narrow (a 0.1 % error of the
     # period turns the wobble seen by the gyro by 0.1 rad at the end), its basin wide only early on
-    horizons = [r0 + h for h in horizon_rows if r0 + h < r1 + 1] + [r1 + 1]
-
-    def solve(fun, z, zl, zh):
-        with one_blas_thread():
-            for h in horizons:
-                res = least_squares(fun, z, bounds=(zl, zh), max_nfev=max_nfev, args=(h,))
-                z = res.x
-                if log:
-                    log(f"  rows to {h - r0}: chi2 {2 * res.cost:.4g}, {res.nfev} evaluations")
-        return res
+    horizons = tuple(r0 + h for h in horizon_rows if r0 + h < r1 + 1) + (r1 + 1,)
+    runs = _Runs(fr=fr, names=tuple(names), u0=u0, xs=xs, horizons=horizons, max_nfev=max_nfev, pool=pool)
 
     # stage 1: what the spin angle and the board's direction leave alone (|a_xy|, az, |g_xy|, gz, p)
     # from several row periods across the declared bounds (the period trades against the release speed)
-    s1 = None
     starts = [np.zeros(len(free))]
     if period is None:
         kf = list(free).index(names.index("period"))
@@ -367,30 +407,39 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
             z = np.zeros(len(free))
             z[kf] = (per - u0[names.index("period")]) / xs[names.index("period")]
             starts.append(z)
-    for z in starts:
-        trial = solve(residual_invariant, z, zlo[free], zhi[free])
+    s1 = None
+    for trial, lines in runs.solve_each(starts, free=free, zl=zlo[free], zh=zhi[free]):
         if log:
             u = u0.copy()
             u[free] += xs[free] * trial.x
+            for line in lines:
+                log(line)
             log(f"stage 1: chi2 {2 * trial.cost:.4g}, {trial.nfev} evaluations, {trial.message}; "
                 + ", ".join(f"{n} {v:.5g}" for n, v in zip(names, u, strict=True)))
         if s1 is None or trial.cost < s1.cost:
             s1 = trial
     z1 = np.zeros(len(names))
     z1[free] = s1.x
-    # stage 2: every channel, from several spin phases (the in-plane terms turn with it)
+    # stage 2: every channel, from several spin phases (the in-plane terms turn with it); the results are read
+    # in the phases' order, so the fit is the one a single process finds
     sol = None
     kp = names.index("phase")
-    for ph in np.arange(n_phases) * 2 * math.pi / n_phases:
+    phases = np.arange(n_phases) * 2 * math.pi / n_phases
+    zs = []
+    for ph in phases:
         z1[kp] = ph / xs[kp]
-        trial = solve(residual, z1.copy(), zlo, zhi)
-        if log:
-            log(f"stage 2 from phase {u0[kp] + ph:.2f}: chi2 {2 * trial.cost:.4g}, {trial.nfev} evaluations, "
-                f"{trial.message}")
-        if sol is None or trial.cost < sol.cost:
-            sol = trial
-        if 2 * sol.cost <= AT_NOISE * max(np.count_nonzero(sol.fun) - len(names), 1):
-            break  # at the noise: no other phase can do better than chance
+        zs.append(z1.copy())
+    with closing(runs.solve_each(zs, free=None, zl=zlo, zh=zhi)) as trials:
+        for ph, (trial, lines) in zip(phases, trials, strict=False):
+            if log:
+                for line in lines:
+                    log(line)
+                log(f"stage 2 from phase {u0[kp] + ph:.2f}: chi2 {2 * trial.cost:.4g}, {trial.nfev} evaluations, "
+                    f"{trial.message}")
+            if sol is None or trial.cost < sol.cost:
+                sol = trial
+            if 2 * sol.cost <= AT_NOISE * max(np.count_nonzero(sol.fun) - len(names), 1):
+                break  # at the noise: no other phase can do better than chance
     x_best = wrap_angles(names, u0 + xs * sol.x)
     n_res = int(np.count_nonzero(sol.fun))
     dof = max(n_res - len(names), 1)
