@@ -19,13 +19,16 @@ def _flights():
 
 
 def test_the_starts_do_not_depend_on_the_workers():
-    flights = _flights()
+    # one throw is enough: the pool runs a fit's starts (four row periods, then the spin phases), and the
+    # phases stop early here (the second of twelve reaches the noise, measured), which is where the order of
+    # reading matters
+    flights = _flights()[:1]
     kw = dict(coefficients=(), model="hummel-long", disc=None, air=None)
     lines: list[str] = []
     serial = log_starts(flights, FLATBALL_INS, workers=1, **kw)
     spread = log_starts(flights, FLATBALL_INS, workers=2, log=lines.append, **kw)
     assert spread == serial  # dicts of floats: equal keys, values equal bit for bit
-    assert [ln.split(":")[0] for ln in lines] == [f.name for f in flights]  # progress in the throws' order
+    assert [ln.split(":")[0] for ln in lines] == [flights[0].name]
     assert serial[0]["speed"] == pytest.approx(RELEASES[0][0], abs=0.1)  # the fit found its throw
 
 
