@@ -125,12 +125,15 @@ class ArmThrowVectorEnv(VectorEnv):
         e = self.env
         p = e.torso
         target = e.reward_mode == "target"
-        for i in idx.tolist():
+        draws = np.empty((len(idx), 12))
+        for k, i in enumerate(idx.tolist()):
             rng = self._rng(i)
-            self._Y[i, :12] = e._start_mid + (e._start_low + e._start_span * rng.random(12))
+            draws[k] = rng.random(12)
             if target:
                 self._targets[i] = e._targets.draw(rng)
                 self._PAR[i, P_TAIL:P_TAIL + 2] = e._targets.observe(self._targets[i])
+        # the single env's start, element by element the same operations, for all of them at once
+        self._Y[idx, :12] = e._start_mid + (e._start_low + e._start_span * draws)
         self._Y[idx, 12] = 0.0
         self._ACT[idx] = e._actv0
         self._T[idx] = e.t0
