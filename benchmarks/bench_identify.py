@@ -85,7 +85,7 @@ def real() -> None:
 
 def sensor(workers: int | None) -> None:
     """The three real sensor logs, fitted jointly (see the module docstring); ``workers`` processes for the
-    logs' own fits (None: one per log, at most the cores)."""
+    starts of the logs' own fits (None: one per core)."""
     from frisbee_gym.identify.imucli import DEFAULT_FIT, log_starts
     from frisbee_gym.identify.imujoint import fit_sensor_flights
     from frisbee_gym.identify.imuloop import identify_sensor_logs
@@ -160,7 +160,7 @@ def main() -> None:
     ap.add_argument("--real", action="store_true", help="the two measured shotshaper drives instead")
     ap.add_argument("--sensor", action="store_true", help="the three instrumented-Ultrastar logs instead")
     ap.add_argument("--workers", type=int, default=None,
-                    help="--sensor: processes for the logs' own fits (default one per log, at most the cores)")
+                    help="--sensor: processes for the starts of the logs' own fits (default one per core)")
     ap.add_argument("--seeds", help="comma list of noise seeds: the loop's choices on the wind and control sets")
     args = ap.parse_args()
     if args.seeds:

@@ -55,22 +55,14 @@ def is_sensor_log(path: str | Path) -> bool:
 
 
 def one_log_start(flight: SensorFlight, spec: SensorSpec, *, coefficients: tuple[str, ...], model, disc, air,
-                  log=None) -> dict[str, float]:
+                  pool: Executor | None = None, log=None) -> dict[str, float]:
     """A throw's start for the joint fit: its own fit (:func:`.imufit.fit_sensor_flight`) from
-    :func:`.imufit.guess_start`."""
-    start, line = _own_start(flight, spec, coefficients, model, disc, air)
-    if log:
-        log(line)
-    return start
-
-
-def _own_start(flight: SensorFlight, spec: SensorSpec, coefficients: tuple[str, ...], model, disc, air,
-               pool: Executor | None = None) -> tuple[dict[str, float], str]:
-    """:func:`one_log_start`'s start and its progress line; ``pool``: the fit's starts run there."""
+    :func:`.imufit.guess_start`; ``pool``: a process executor the fit's starts run in (None: here)."""
     fit = fit_sensor_flight(flight, spec=spec, guess=guess_start(flight, spec), coefficients=coefficients,
                             model=model, disc=disc, air=air, pool=pool)
-    return (dict(zip(fit.names, map(float, fit.values), strict=True)),
-            f"{flight.name}: its own fit, chi2/dof {fit.chi2 / fit.dof:.4g}")
+    if log:
+        log(f"{flight.name}: its own fit, chi2/dof {fit.chi2 / fit.dof:.4g}")
+    return dict(zip(fit.names, map(float, fit.values), strict=True))
 
 
 def log_starts(flights: Sequence[SensorFlight], spec: SensorSpec, *, coefficients: tuple[str, ...], model, disc,
@@ -100,18 +92,12 @@ def log_starts(flights: Sequence[SensorFlight], spec: SensorSpec, *, coefficient
         workers = os.cpu_count() or 1
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers!r}")
-    kw = dict(coefficients=tuple(coefficients), model=model, disc=disc, air=air)
+    kw = dict(coefficients=tuple(coefficients), model=model, disc=disc, air=air, log=log)
     if workers == 1:
-        return [one_log_start(f, spec, log=log, **kw) for f in flights]
+        return [one_log_start(f, spec, **kw) for f in flights]
     # spawn, not fork: a forked numba or BLAS thread pool is not safe to reuse
     with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-        out = []
-        for f in flights:
-            start, line = _own_start(f, spec, pool=pool, **kw)
-            if log:
-                log(line)
-            out.append(start)
-    return out
+        return [one_log_start(f, spec, pool=pool, **kw) for f in flights]
 
 
 def _read(path: str) -> tuple[tuple[SensorFlight, ...], SensorSpec]:
