@@ -8,7 +8,9 @@ judge each one on throws the fit has not seen.
 2. Each candidate of the library (:data:`.effects.LIBRARY`, the generic residual aside) refitted from that
    solution. An effect seen in each throw's own frame (a wind: the logs carry no heading, so one air
    mass is a different vector in each throw's axes) gets a value per throw; a property of the disc (the
-   Magnus force, spin-dependent lift) one value for all. Each refit's extended BIC
+   Magnus force, spin-dependent lift) one value for all. A uniform wind is also refitted from each throw's
+   :func:`air_frame_start` (the still-air fit moved to the vertical wind its barometer asks for, along the
+   change of frame its IMU does not see), the lower chi^2 kept. Each refit's extended BIC
    (:func:`.select.ebic` on the whitened chi^2) against the current model's.
 3. The best candidate, if its EBIC is lower by :data:`TIE_MARGIN`, is then judged by leave-one-flight-out
    prediction where there are two or more throws (:func:`leave_one_out`): each throw in turn left out,
@@ -36,21 +38,22 @@ from frisbee_gym.physics import PARAM_INDEX, Air, Disc, get_model, param_matrix,
 
 from .effects import LIBRARY, Effect
 from .imu import rest_noise
-from .imufit import RELEASE_NAMES, FlightResidual, guess_start, release_state
+from .imufit import RELEASE_NAMES, FlightResidual, bounds, guess_start, release_state
 from .imujoint import SHARED_BOARD, JointSensorFit, fit_sensor_flights
 from .select import TIE_MARGIN, ebic
-from .sensorlog import SensorFlight, SensorSpec
+from .sensorlog import CHANNELS, SensorFlight, SensorSpec
 
-__all__ = ["CHANNELS", "LOFO_MARGIN", "SensorEffect", "SensorIdentification", "candidates", "identify_sensor_logs",
-           "leave_one_out", "predict_held_out"]
+__all__ = ["CHANNELS", "LOFO_MARGIN", "SensorEffect", "SensorIdentification", "air_frame_start", "candidates",
+           "identify_sensor_logs", "leave_one_out", "predict_held_out", "shift_to_wind"]
 
-#: the log's channels, in its columns' order and SI units (m/s^2, rad/s, Pa)
-CHANNELS = ("ax", "ay", "az", "gx", "gy", "gz", "p")
 #: an effect must lower the held-out chi^2, summed over the throws left out, by this fraction of the
 #: current model's to be added (a held-out prediction that is merely as good does not pay for the effect)
 LOFO_MARGIN = 0.05
 #: the columns of an ambient vector: seen in each throw's own axes, one value per throw
 _PER_THROW_COLUMNS = frozenset({"wind_x", "wind_y", "wind_z"})
+#: :func:`air_frame_start` evaluates each throw's chi^2, a parabola in the vertical wind, at three winds
+#: evenly spread over +-this (m/s), within what the release height's bounds allow
+_WIND_Z_PROBE = 1.0
 
 
 @dataclass(frozen=True)
@@ -222,6 +225,51 @@ def ground_pressure(flight: SensorFlight) -> float | None:
     return float(np.mean(p)) if len(p) else None
 
 
+def shift_to_wind(v: Mapping[str, float], wind_z: float, *, flight_time_s: float, air: Air) -> dict[str, float]:
+    """A throw's parameters ``v`` (fitted in still air) with a uniform vertical wind ``wind_z`` (m/s) added so
+    that nothing its IMU sees changes: in the air's frame a uniform wind is a change of frame, so the
+    release velocity gains the wind (``speed`` and ``aoa`` at the same attitude). The release ``height``
+    loses ``wind_z x flight_time_s`` (the flight's landing time), so that it still lands then, and ``p0`` the
+    pressure of that height, so that the barometer's first reading holds. What changes is the barometer's
+    slope, by ``-rho g wind_z`` Pa/s. The horizontal wind, which no onboard sensor sees, is left at zero."""
+    gam = math.radians(v["pitch"] - v["aoa"])
+    vx, vz = v["speed"] * math.cos(gam), v["speed"] * math.sin(gam) + wind_z
+    dh = wind_z * flight_time_s
+    return {**v, "speed": math.hypot(vx, vz), "aoa": v["pitch"] - math.degrees(math.atan2(vz, vx)),
+            "height": v["height"] - dh, "p0": v["p0"] - air.density * air.gravity * dh, "wind_x": 0.0,
+            "wind_y": 0.0, "wind_z": wind_z}
+
+
+def air_frame_start(st: _Settings, flight: SensorFlight, m: _Model, v: Mapping[str, float]) -> dict[str, float]:
+    """The start of a uniform wind's refit for one throw: :func:`shift_to_wind` of its still-air fit ``v``
+    at the vertical wind its barometer asks for. Along that family the IMU's residual does not change (to
+    the integrator's tolerance, tests/test_imu_wind_frame.py) and the barometer's and the landing's are
+    linear in ``wind_z``, so the chi^2 is a parabola: three probes (:data:`_WIND_Z_PROBE`) give its
+    minimum in closed form, no solver path involved. (Refitted from ``wind_z = 0`` at the still-air
+    release, the wind's basin is narrow: on the synthetic updraft logs a start 0.2 m/s off the truth, the
+    release held, ends 1e4 x the noise; issue 19.)"""
+    air = st.air or Air()
+    cols = m.shared + m.own + tuple(m.held())
+    fr = FlightResidual(flight, spec=st.spec, model=st.model, disc=st.disc, air=air, coefficients=cols)
+    v = {**m.held(), **{c: 0.0 for c in ("wind_x", "wind_y", "wind_z")}, **v}
+    # the still-air fit's own landing (not the log's), so that the shifted flight lands when it does and
+    # the IMU's rows, held after a landing, do not change
+    t_land = landing(fr, v)[0]
+    lo, hi = bounds(("spin", "height"), st.spec, spin=v["spin"])
+    # the heights the bounds allow bound the wind (height - wind_z t_land within them)
+    w_lo, w_hi = (v["height"] - hi[1]) / t_land, (v["height"] - lo[1]) / t_land
+    probes = np.linspace(max(-_WIND_Z_PROBE, w_lo), min(_WIND_Z_PROBE, w_hi), 3)
+    if not probes[2] - probes[0] > 1e-6:
+        return shift_to_wind(v, 0.0, flight_time_s=t_land, air=air)
+    chi2 = []
+    for w in probes:
+        r = fr.residual(shift_to_wind(v, float(w), flight_time_s=t_land, air=air))
+        chi2.append(math.fsum(r * r))
+    a, b, _ = np.polyfit(probes, chi2, 2)
+    w = float(np.clip(-b / (2 * a), w_lo, w_hi)) if a > 0 else 0.0
+    return shift_to_wind(v, w, flight_time_s=t_land, air=air)
+
+
 def predict_from_log(st: _Settings, flight: SensorFlight, m: _Model, model_fit: JointSensorFit, *,
                      n_phases: int = 12) -> HeldOut:
     """:func:`predict_held_out` from the log alone (:func:`.imufit.guess_start`, the spin from the gyro, p0
@@ -308,6 +356,18 @@ class SensorIdentification:
     model_after: _Model | None = None
 
 
+def _refit(st: _Settings, flights: Sequence[SensorFlight], m: _Model, e: SensorEffect, current: JointSensorFit
+           ) -> JointSensorFit:
+    """The candidate ``e`` refitted from ``current``'s solution (its parameters at the declared model's
+    values); a uniform wind also from each throw's :func:`air_frame_start`, the lower chi^2 kept."""
+    m_new = m.with_effect(e)
+    tries = [st.fit(flights, m_new, [current.values(f.name) for f in flights], horizon_rows=())]
+    if "wind_z" in e.columns and not e.effect.fixed:
+        starts = [air_frame_start(st, f, m_new, current.values(f.name)) for f in flights]
+        tries.append(st.fit(flights, m_new, starts, horizon_rows=()))
+    return min(tries, key=lambda r: math.fsum(r.chi2))
+
+
 def identify_sensor_logs(flights: Sequence[SensorFlight], *, spec: SensorSpec, starts: Sequence[Mapping[str, float]],
                          coefficients: tuple[str, ...] = (), effects: tuple[str, ...] | None = None,
                          model="hummel-long", disc: Disc | None = None, air: Air | None = None,
@@ -363,8 +423,7 @@ def identify_sensor_logs(flights: Sequence[SensorFlight], *, spec: SensorSpec, s
                 and not any(lib[n].effect.conflicts(e.effect) for e in m.effects)]
         if not left:
             break
-        refits = {e.name: st.fit(flights, m.with_effect(e), [current.values(f.name) for f in flights],
-                                 horizon_rows=()) for e in left}
+        refits = {e.name: _refit(st, flights, m, e, current) for e in left}
         cand_fits.update(refits)
         drops = {n: _ebic(current) - _ebic(r) for n, r in refits.items()}
         leader = max(drops, key=lambda n: (drops[n], -names.index(n)))
