@@ -3,9 +3,10 @@ logs is named, judged on throws the fit has not seen, and nothing is added where
 
 The logs are test_imu_joint's two synthetic backhands (CNr = 2 x Hummel's, CLo = 0.22, the real logs' rest
 noise), flown through still air (the control) or through an updraft of 0.5 m/s (a thermal: the disc sinks
-0.5 m/s slower against the ground, so the barometer and the landing row see it). Each throw starts in its
-basin, as from its own fit. A horizontal wind is not planted: in the air's frame the flight is the same,
-and neither the IMU nor the barometer sees the ground speed (docs/identify.md, "Instrumented disc").
+0.5 m/s slower against the ground, so the barometer and the landing row see it). Each throw starts from its
+own fit (``imucli.log_starts``, what ``frisbee-gym identify`` runs), which sees the flight relative to the
+air. A horizontal wind is not planted: in the air's frame the flight is the same, and neither the IMU nor
+the barometer sees the ground speed (docs/identify.md, "Instrumented disc").
 """
 
 from __future__ import annotations
@@ -13,21 +14,24 @@ from __future__ import annotations
 import pytest
 
 from frisbee_gym.identify.imu import synthetic_sensor_log
+from frisbee_gym.identify.imucli import log_starts
 from frisbee_gym.identify.imuloop import LOFO_MARGIN, identify_sensor_logs
+from frisbee_gym.identify.select import TIE_MARGIN
 from frisbee_gym.identify.sensorlog import FLATBALL_INS
 from frisbee_gym.physics import Air
 from tests.test_imu_joint import MOUNT, NOISE, PERIOD, PLANTED, RELEASES, _truth
 
 UPDRAFT = 0.5  # m/s
-#: The updraft set's outcome hangs on round-off (issue 19, found 2026-12-24 on an AVX-512 AMD EPYC host):
-#: from the same starts the declared fit ends in one of several basins, chi^2/dof 1.776 where these
-#: tests were written (wind added, EBIC +644), 1.579e4 on that host as read (nothing added: every
-#: candidate's refit stays in the declared fit's basin, wind -45.9), and with the logs x (1 + 1e-9 N(0, 1))
-#: 1.297e4 (nothing added) or 16.58 (wind added, EBIC +5262) by the draw. Not strict, so that where the
-#: loop does name the updraft the tests still check the rest; the fix (a declared fit that reaches one
-#: basin from any round-off) is open.
-UPDRAFT_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the updraft set's declared fit ends in a basin "
-                                       "that round-off picks (1e-9 flips the outcome); issue 19, open")
+#: The updraft set's fitted values hang on round-off (issue 19, found 2026-12-24 on an AVX-512 AMD EPYC host).
+#: From the throws' own fits the declared fit ends at chi^2/dof 1.776 as read and at 16.41 with the logs x
+#: (1 + 1e-9 N(0, 1)) (two draws); wind is added in all three (EBIC +690, +5238, +5238), but in the second
+#: basin both throws' vertical winds end at 0.86 and 0.81 m/s with release heights of 0.4 and 0.26 m
+#: (planted 0.5 m/s, 1.2 and 1.0 m; chi^2/dof 1.89 against 1.26). Not strict, so that where the fit does
+#: reach the truth's basin the values are still checked; the fix (a declared fit that reaches one basin from
+#: any round-off) is open.
+UPDRAFT_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the updraft set's fitted values hang on round-off "
+                                       "(the declared fit's basin; 1e-9 moves the winds to 0.86/0.81 m/s); "
+                                       "issue 19, open")
 
 
 def _logs(wind_z: float):
@@ -47,8 +51,12 @@ def _starts():
 
 
 def _loop(wind_z: float):
-    return identify_sensor_logs(_logs(wind_z).flights, spec=FLATBALL_INS, starts=_starts(),
-                                coefficients=("CNr", "CLo"), max_nfev=100)
+    flights = _logs(wind_z).flights
+    # one process: the test workers already use the cores (the starts do not depend on it, test_imu_starts)
+    starts = log_starts(flights, FLATBALL_INS, coefficients=("CNr", "CLo"), model="hummel-long", disc=None,
+                        air=None, workers=1)
+    return identify_sensor_logs(flights, spec=FLATBALL_INS, starts=starts, coefficients=("CNr", "CLo"),
+                                max_nfev=100)
 
 
 @pytest.fixture(scope="module")
@@ -56,28 +64,32 @@ def updraft():
     return _loop(UPDRAFT)
 
 
-@UPDRAFT_KNIFE_EDGE
 def test_an_undeclared_updraft_is_named_and_predicts_the_throws_left_out(updraft):
     idn = updraft
     assert idn.effects_added == ["wind"]
     first = idn.rounds[0]
     assert first.leader == "wind" and first.added
-    # the EBIC drop is far beyond the tie margin (measured 644 against 6), and the other candidates lose
+    # the EBIC drop is far beyond the tie margin (measured +690 as read, +5238 perturbed by 1e-9, against 6),
+    # and no other candidate comes within it (shear: -30 as read, +3.1 perturbed)
     assert first.drops["wind"] > 100
-    assert all(d < 0 for n, d in first.drops.items() if n != "wind")
+    assert all(d < TIE_MARGIN for n, d in first.drops.items() if n != "wind")
     # leave-one-flight-out decides beside the EBIC: each throw predicted from its first 0.5 s by a model
-    # fitted on the other alone, the held-out rows' chi^2 summed over both (measured 1.46e8 -> 6.46e7)
+    # fitted on the other alone, the held-out rows' chi^2 summed over both (measured 1.46e8 -> 6.46e7 as read,
+    # 1.70e8 -> 1.17e8 perturbed)
     assert first.lofo_after < (1.0 - LOFO_MARGIN) * first.lofo_before
     # a second round adds nothing: the rest is noise
     assert not idn.rounds[1].added
     assert idn.after.chi2.sum() / idn.after.dof < idn.before.chi2.sum() / idn.before.dof
-    # the updraft is determined where its throw's fit is in the truth's basin (s2: 0.499 +- 0.018 m/s)
-    fit = idn.after
+
+
+@UPDRAFT_KNIFE_EDGE
+def test_the_fitted_updraft_is_the_planted_one(updraft):
+    # the updraft is determined where its throw's fit is in the truth's basin (s2: 0.498 +- 0.018 m/s as read)
+    fit = updraft.after
     s2 = fit.values("s2")["wind_z"], fit.std("s2")["wind_z"]
     assert abs(s2[0] - UPDRAFT) < 3 * s2[1]
 
 
-@UPDRAFT_KNIFE_EDGE
 def test_the_report_says_what_the_logs_cannot_determine(updraft):
     from frisbee_gym.identify.imureport import sensor_report
 
