@@ -22,16 +22,9 @@ from frisbee_gym.physics import Air
 from tests.test_imu_joint import MOUNT, NOISE, PERIOD, PLANTED, RELEASES, _truth
 
 UPDRAFT = 0.5  # m/s
-#: The updraft set's fitted values hang on round-off (issue 19, found 2026-12-24 on an AVX-512 AMD EPYC host).
-#: From the throws' own fits the declared fit ends at chi^2/dof 1.776 as read and at 16.41 with the logs x
-#: (1 + 1e-9 N(0, 1)) (two draws); wind is added in all three (EBIC +690, +5238, +5238), but in the second
-#: basin both throws' vertical winds end at 0.86 and 0.81 m/s with release heights of 0.4 and 0.26 m
-#: (planted 0.5 m/s, 1.2 and 1.0 m; chi^2/dof 1.89 against 1.26). Not strict, so that where the fit does
-#: reach the truth's basin the values are still checked; the fix (a declared fit that reaches one basin from
-#: any round-off) is open.
-UPDRAFT_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the updraft set's fitted values hang on round-off "
-                                       "(the declared fit's basin; 1e-9 moves the winds to 0.86/0.81 m/s); "
-                                       "issue 19, open")
+#: From the planted releases over the ground (these tests' starts until 2026-12-25) the declared fit's basin
+#: differed from host to host (chi^2/dof 1.776 where they were written, 1.579e4 on an AVX-512 EPYC); from
+#: the throws' own fits it is 1.776 on every variant tried (tests/test_imu_robust.py).
 
 
 def _logs(wind_z: float):
@@ -69,20 +62,18 @@ def test_an_undeclared_updraft_is_named_and_predicts_the_throws_left_out(updraft
     assert idn.effects_added == ["wind"]
     first = idn.rounds[0]
     assert first.leader == "wind" and first.added
-    # the EBIC drop is far beyond the tie margin (measured +690 as read, +5238 perturbed by 1e-9, against 6),
-    # and no other candidate comes within it (shear: -30 as read, +3.1 perturbed)
+    # the EBIC drop is far beyond the tie margin (measured +690 as read, +691 and +693 perturbed by 1e-9,
+    # against 6), and the other candidates lose (shear -30, spin_lift -15, magnus -7)
     assert first.drops["wind"] > 100
-    assert all(d < TIE_MARGIN for n, d in first.drops.items() if n != "wind")
+    assert all(d < 0 for n, d in first.drops.items() if n != "wind")
     # leave-one-flight-out decides beside the EBIC: each throw predicted from its first 0.5 s by a model
-    # fitted on the other alone, the held-out rows' chi^2 summed over both (measured 1.46e8 -> 6.46e7 as read,
-    # 1.70e8 -> 1.17e8 perturbed)
+    # fitted on the other alone, the held-out rows' chi^2 summed over both (measured 1.46e8 -> 6.46e7)
     assert first.lofo_after < (1.0 - LOFO_MARGIN) * first.lofo_before
     # a second round adds nothing: the rest is noise
     assert not idn.rounds[1].added
     assert idn.after.chi2.sum() / idn.after.dof < idn.before.chi2.sum() / idn.before.dof
 
 
-@UPDRAFT_KNIFE_EDGE
 def test_the_fitted_updraft_is_the_planted_one(updraft):
     # the updraft is determined where its throw's fit is in the truth's basin (s2: 0.498 +- 0.018 m/s as read)
     fit = updraft.after
@@ -108,35 +99,12 @@ def test_the_report_says_what_the_logs_cannot_determine(updraft):
     assert rep["coefficients"]["CLo"]["hummel-long"] == pytest.approx(0.3331)
 
 
-#: The control set's declared fit hangs on round-off too (2026-12-25, from the throws' own fits): chi^2/dof
-#: 1.251 as read, no candidate within the tie margin; with the logs x (1 + 1e-9 N(0, 1)) 5.34, where wind
-#: leads by EBIC +1616 and leave-one-flight-out rejects it (held-out chi^2 4.7e6 -> 3.2e7). Nothing is added
-#: either way (test_nothing_is_added_on_the_control_set); what this marks is the basin. Issue 19, open.
-CONTROL_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the control set's declared fit ends in a basin "
-                                       "that round-off picks (1.251 or 5.34 per dof); issue 19, open")
-
-
-@pytest.fixture(scope="module")
-def control():
-    return _loop(0.0)
-
-
-def test_nothing_is_added_on_the_control_set(control):
-    idn = control
+def test_nothing_is_added_on_the_control_set():
+    idn = _loop(0.0)
     assert idn.effects_added == []
-    assert idn.after is idn.before
-    # where a candidate does lead on EBIC, the throws left out reject it
-    for rnd in idn.rounds:
-        assert not rnd.added
-        if rnd.leader is not None:
-            assert rnd.lofo_after > (1.0 - LOFO_MARGIN) * rnd.lofo_before
-
-
-@CONTROL_KNIFE_EDGE
-def test_the_control_sets_declared_fit_is_the_truth(control):
-    idn = control
     assert idn.rounds[0].leader is None
     assert max(idn.rounds[0].drops.values()) < TIE_MARGIN
+    assert idn.after is idn.before
     # the declared model is the truth here: a throw left out, its release fitted on its first 0.5 s (the
     # ground's pressure from its rest rows), lands within 0.02 s of its log's impact (measured 3 and 7 ms;
     # half a row is 6.5 ms)
