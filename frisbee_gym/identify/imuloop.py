@@ -255,6 +255,8 @@ def air_frame_start(st: _Settings, flight: SensorFlight, m: _Model, v: Mapping[s
     # the still-air fit's own landing (not the log's), so that the shifted flight lands when it does and
     # the IMU's rows, held after a landing, do not change
     t_land = landing(fr, v)[0]
+    if not (math.isfinite(t_land) and t_land > 0):  # no landing to keep: the declared solution, wind 0
+        return {**v, "wind_z": 0.0}
     lo, hi = bounds(("spin", "height"), st.spec, spin=v["spin"])
     # the heights the bounds allow bound the wind (height - wind_z t_land within them)
     w_lo, w_hi = (v["height"] - hi[1]) / t_land, (v["height"] - lo[1]) / t_land
