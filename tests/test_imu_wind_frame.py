@@ -72,3 +72,20 @@ def test_the_wind_start_finds_the_planted_updraft_from_the_still_air_flight(flig
         assert start["wind_z"] == pytest.approx(UPDRAFT, abs=0.05), f.name
         assert start["height"] == pytest.approx(truth["height"], abs=0.05 * t_land)
         assert math.hypot(start["speed"] - truth["speed"], start["aoa"] - truth["aoa"]) < 0.1
+
+
+def test_a_log_whose_held_pressure_rows_differ_is_warned_of(flights):
+    # perturbing every row apart (as issue 19's first checks did) makes each row a reading of its own; the
+    # residual says so, and a log perturbed reading by reading (tests/test_imu_robust.py) is not warned of
+    from tests.test_imu_robust import perturbed
+
+    rng = np.random.default_rng(0)
+    f = flights[0]
+    rowwise = replace(f, data=f.data * (1.0 + 1e-9 * rng.standard_normal(f.data.shape)))
+    with pytest.warns(UserWarning, match="reads its barometer every 8 rows"):
+        FlightResidual(rowwise, spec=FLATBALL_INS)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        FlightResidual(perturbed(f, rng), spec=FLATBALL_INS)

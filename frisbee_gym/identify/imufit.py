@@ -24,6 +24,7 @@ reaches the ground half a row after ``impact_row``, within :data:`LANDING_M`.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Iterator, Mapping
 from concurrent.futures import Executor
 from contextlib import closing
@@ -36,7 +37,7 @@ from frisbee_gym.physics import PARAM_INDEX, Air, Disc, get_model, param_matrix,
 from frisbee_gym.physics.frames import quat_to_matrix
 
 from .imu import FlightStart, ImuMount, LogTiming, noise_correlation, predict_rows, rest_noise
-from .sensorlog import SensorFlight, SensorSpec
+from .sensorlog import SensorFlight, SensorSpec, rows_per_reading
 from .solver import one_blas_thread
 
 #: chi^2 per degree of freedom at which a phase start of :func:`fit_sensor_flight` is taken to have reached the
@@ -159,6 +160,17 @@ def _timing(flight: SensorFlight, spec: SensorSpec, period: float) -> LogTiming:
                      baro_rows=tuple(int(k) for k in change))
 
 
+def _check_hold(flight: SensorFlight, spec: SensorSpec) -> None:
+    """Warn where the log's pressure changes far more often than the sensor reads its barometer: each change
+    is taken as a reading (:func:`_timing`), so held rows that differ (e.g. perturbed row by row) would make
+    every row a reading and the barometer's model wrong (issue 19's checks did this once)."""
+    per = rows_per_reading(flight.data[:, 6])
+    if spec.baro_every > 1 and per is not None and per < 0.5 * spec.baro_every:
+        warnings.warn(f"flight {flight.name!r}: the pressure changes every {per:.3g} rows on average, but the sensor "
+                      f"reads its barometer every {spec.baro_every} rows; each change is taken as a reading (were "
+                      "the held rows changed one by one?)", stacklevel=3)
+
+
 class FlightResidual:
     """One flight's rows through the sensor model, by parameter name: what :func:`fit_sensor_flight` and
     the joint fit of several flights (:mod:`.imujoint`) both minimise.
@@ -194,6 +206,7 @@ class FlightResidual:
                     else np.asarray(scale, dtype=float))
         self.P_base = param_matrix(self.model, self.disc, self.air)
         self.start = FlightStart(accel=tuple(self.data[self.r0, :3]), pressure=float(self.data[self.r0, 6]))
+        _check_hold(flight, spec)
         reads = _timing(flight, spec, 1.0).baro_rows
         self.reads = np.concatenate([[self.r0], [k for k in reads if self.r0 < k <= self.r1]]).astype(int)
         self.inv_data = _invariants(self.data[self.r0:])
