@@ -108,6 +108,11 @@ class _Model:
     def own(self) -> tuple[str, ...]:
         return tuple(c for e in self.effects if e.per_throw for c in e.columns)
 
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """Every parameter-matrix column a prediction of this model sets: shared, own and held."""
+        return self.shared + self.own + tuple(self.held())
+
     def held(self) -> dict[str, float]:
         return {c: v for e in self.effects for c, v in e.effect.fixed}
 
@@ -204,7 +209,7 @@ def predict_held_out(st: _Settings, flight: SensorFlight, m: _Model, model_fit: 
     win = st.fit([flight], m, [dict(start)], held=held, rows=rows, horizon_rows=())
     v = win.values(flight.name)
     fr = FlightResidual(flight, spec=st.spec, model=st.model, disc=st.disc, air=st.air, period=held.get("period"),
-                        coefficients=m.shared + m.own + tuple(m.held()))
+                        coefficients=m.columns)
     r_all = fr.residual(v)
     r_win = fr.residual(v, fr.r0 + rows)
     period = held.get("period", v.get("period"))
@@ -249,8 +254,7 @@ def air_frame_start(st: _Settings, flight: SensorFlight, m: _Model, v: Mapping[s
     release, the wind's basin is narrow: on the synthetic updraft logs a start 0.2 m/s off the truth, the
     release held, ends 1e4 x the noise; issue 19.)"""
     air = st.air or Air()
-    cols = m.shared + m.own + tuple(m.held())
-    fr = FlightResidual(flight, spec=st.spec, model=st.model, disc=st.disc, air=air, coefficients=cols)
+    fr = FlightResidual(flight, spec=st.spec, model=st.model, disc=st.disc, air=air, coefficients=m.columns)
     v = {**m.held(), **{c: 0.0 for c in ("wind_x", "wind_y", "wind_z")}, **v}
     # the still-air fit's own landing (not the log's), so that the shifted flight lands when it does and
     # the IMU's rows, held after a landing, do not change
