@@ -135,11 +135,14 @@ def _one_thread(data: FlightSet, tmp_path: Path, real: bool) -> dict:
 #: objective the as-read and perturbed fits cost the same to 0.6 chi^2 while their data parts differ by
 #: 68 chi^2: a valley where the data trade against the releases' priors, which plain least-squares
 #: restarts walk along (60.16 / 60.33 mm) but which leaves the reversed fit in a basin 125 chi^2 above
-#: (61.77 mm): "What the three minima are" in docs/identify.md.
-DRIVES_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the drives' declared fit ends in one of three nearby "
-                                      "minima, 60.586 mm as read, 61.242 mm perturbed 1e-9 (+1.08 %), 61.070 mm "
-                                      "reversed (+0.80 %), against the 1 % asked (measured 2026-12-24 evening, "
-                                      "one objective per comparison and the declared fit settled)")
+#: (61.77 mm): "What the three minima are" in docs/identify.md. On another host (2026-12-25, numpy 1.26.4)
+#: the spread is wider: as read 52.38 mm, perturbed 60.32 mm, basins 1000 chi^2 apart, which the
+#: continuation's first 2-s stage already picks ("On another host the spread is wider", docs/identify.md).
+DRIVES_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the drives' declared fit ends in one of several "
+                                      "basins as round-off picks them in its continuation's first stage: "
+                                      "60.586 / 61.242 / 61.070 mm as read / perturbed 1e-9 / reversed "
+                                      "(2026-12-24), 52.38 / 60.32 mm as read / perturbed on another host "
+                                      "(2026-12-25), against the 1 % asked")
 
 
 #: How long a test waits for its set's outcome on the data as read, which another worker computes.
