@@ -6,6 +6,7 @@ synthetic updraft logs of test_imu_loop, where the truth is planted."""
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import replace
 
 import numpy as np
@@ -17,6 +18,7 @@ from frisbee_gym.identify.sensorlog import FLATBALL_INS
 from frisbee_gym.physics import Air
 from tests.test_imu_joint import _truth
 from tests.test_imu_loop import UPDRAFT, _logs
+from tests.test_imu_robust import perturbed
 
 WIND = ("wind_x", "wind_y", "wind_z")
 COLUMNS = ("CNr", "CLo") + WIND
@@ -75,17 +77,13 @@ def test_the_wind_start_finds_the_planted_updraft_from_the_still_air_flight(flig
 
 
 def test_a_log_whose_held_pressure_rows_differ_is_warned_of(flights):
-    # perturbing every row apart (as issue 19's first checks did) makes each row a reading of its own; the
-    # residual says so, and a log perturbed reading by reading (tests/test_imu_robust.py) is not warned of
-    from tests.test_imu_robust import perturbed
-
+    # perturbing every row apart (as issue 19's first checks did) makes each row a reading of its own, and
+    # the sensor model warns of it; a log perturbed reading by reading (tests/test_imu_robust.py) is not
     rng = np.random.default_rng(0)
     f = flights[0]
     rowwise = replace(f, data=f.data * (1.0 + 1e-9 * rng.standard_normal(f.data.shape)))
     with pytest.warns(UserWarning, match="reads its barometer every 8 rows"):
         FlightResidual(rowwise, spec=FLATBALL_INS)
-    import warnings
-
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         FlightResidual(perturbed(f, rng), spec=FLATBALL_INS)
