@@ -32,6 +32,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -390,6 +391,32 @@ def flag_outliers(flights: FlightSet, *, threshold: float = 8.0, half_window: in
             out |= new
         masks.append(out)
     return replace(flights, outliers=tuple(masks))
+
+
+def _name_key(name: str) -> tuple:
+    """A flight name's sort key: its digit runs as numbers (``throw2`` before ``throw10``)."""
+    return tuple((0, int(part), "") if part.isdigit() else (1, 0, part) for part in re.split(r"(\d+)", name) if part)
+
+
+def in_name_order(flights: FlightSet) -> FlightSet:
+    """The flights in the order of their names (digit runs compared as numbers), outlier masks alongside.
+
+    The order of a file's flights is no information, but a joint fit's floating point depends on it (the
+    QR's rounding, the shared damping): the loop takes its flights in this order, so that the same
+    flights in another order give the same outcome to the last bit. Flights with equal names keep their
+    order.
+
+    Args:
+        flights: the flights.
+
+    Returns:
+        The same set, its flights (and ``outliers``) reordered; ``flights`` itself if already in order.
+    """
+    order = sorted(range(flights.n_flights), key=lambda i: _name_key(flights.flights[i].name))
+    if order == list(range(flights.n_flights)):
+        return flights
+    return replace(flights, flights=tuple(flights.flights[i] for i in order),
+                   outliers=tuple(flights.outliers[i] for i in order) if flights.outliers else ())
 
 
 def _sample_deviation(f: Flight, keep: np.ndarray, hw: int) -> np.ndarray:

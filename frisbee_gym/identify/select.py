@@ -44,7 +44,7 @@ import numpy as np
 
 from frisbee_gym.physics import Air, Disc
 
-from .data import FlightSet, flag_outliers, noise_sigma
+from .data import FlightSet, flag_outliers, in_name_order, noise_sigma
 from .diagnose import Diagnostics, diagnose, forward_select, signature_scores
 from .effects import LIBRARY, Effect, residual_effect, residual_library
 from .fit import fit_flights
@@ -281,7 +281,8 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
     """The whole loop: fit the declared model, diagnose, add effects that pay for themselves, refit.
 
     Args:
-        data: measured flights.
+        data: measured flights. They are taken in the order of their names (:func:`.data.in_name_order`):
+            the outcome does not depend on the file's order, and the result's ``data`` is in that order.
         model: the declared model (preset name or AeroModel) the fit starts from.
         fit: coefficient subset (see :func:`.params.parse_fit`).
         effects: ``None`` = automatic selection from the whole library; ``()`` = none; a tuple of names
@@ -298,7 +299,7 @@ def identify(data: FlightSet, model="hummel-long", *, fit=None, effects: tuple[s
         An :class:`Identification`.
     """
     say = log or _silent
-    data = flag_outliers(data)
+    data = flag_outliers(in_name_order(data))  # the file's order of flights is no information
     n_out = sum(int(o.sum()) for o in data.outliers)
     sigma = max(noise_sigma(data, data.outliers), 1e-5)
     say(f"{data.n_flights} flights, {data.n_samples} samples, {n_out} outliers flagged, "
