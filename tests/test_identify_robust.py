@@ -19,8 +19,9 @@ found it.
 These runs take most of an hour of CPU on 2 cores, so they are marked ``robustness`` and left out of the
 default run (``addopts`` in pyproject.toml). ``.ci/run`` runs the round-off cases (the three sets, each
 variant a test of its own so that the whole loops spread over the two workers; 31-40 minutes) as a
-gating step of its own; the drives' case is an expected failure (a known knife edge,
-``DRIVES_KNIFE_EDGE``). The noise draws run by hand:
+gating step of its own. The drives perturbed is an expected failure (a known knife edge,
+``DRIVES_KNIFE_EDGE``); reversed and on one thread they must pass (measured 2026-12-25 08:36-08:52 UTC:
+both passed, 472 s and 937 s, against the as-read 52.375 mm). The noise draws run by hand:
 ``python -m pytest -q -n 2 -m robustness tests/test_identify_robust.py`` runs the whole file.
 """
 
@@ -138,6 +139,8 @@ def _one_thread(data: FlightSet, tmp_path: Path, real: bool) -> dict:
 #: (61.77 mm): "What the three minima are" in docs/identify.md. On another host (2026-12-25, numpy 1.26.4)
 #: the spread is wider: as read 52.38 mm, perturbed 60.32 mm, basins 1000 chi^2 apart, which the
 #: continuation's first 2-s stage already picks ("On another host the spread is wider", docs/identify.md).
+#: Only the perturbed case: since the loop takes the flights in name order (data.in_name_order, 2026-12-25)
+#: the reversed drives are the as-read computation, and one thread passed too (:data:`CASES`).
 DRIVES_KNIFE_EDGE = pytest.mark.xfail(strict=False, reason="the drives' declared fit ends in one of several "
                                       "basins as round-off picks them in its continuation's first stage: "
                                       "60.586 / 61.242 / 61.070 mm as read / perturbed 1e-9 / reversed "
@@ -203,8 +206,16 @@ def _variant_outcome(name: str, how: str, tmp_path: Path) -> dict:
     return _outcome(identify(changed, "hummel-long", **spec["kw"]))
 
 
-@pytest.mark.parametrize("how", VARIANTS)
-@pytest.mark.parametrize("name", ["wind", "control", pytest.param("drives", marks=DRIVES_KNIFE_EDGE)])
+#: Every set with every variant; the drives perturbed is the known knife edge (:data:`DRIVES_KNIFE_EDGE`). Their
+#: flights reversed are the as-read computation (the loop takes the flights in name order, data.in_name_order),
+#: and on one thread the flight core and the solver's one BLAS thread leave the rounding as it is (the seventh
+#: try in docs/identify.md ended on one thread at the as-read rms to the last bit).
+CASES = [pytest.param(name, how, marks=DRIVES_KNIFE_EDGE if (name, how) == ("drives", "perturbed") else (),
+                      id=f"{name}-{how}")
+         for name in ("wind", "control", "drives") for how in VARIANTS]
+
+
+@pytest.mark.parametrize(("name", "how"), CASES)
 def test_the_outcome_survives_round_off(name, how, tmp_path, tmp_path_factory):
     """Perturbed by 1e-9, reordered, on one thread: the same effects as on the data as read, the rms to 1 %.
     Each variant is a test of its own, so that the whole loops spread over the xdist workers."""
