@@ -28,7 +28,7 @@ import warnings
 from collections.abc import Iterator, Mapping
 from concurrent.futures import Executor
 from contextlib import closing
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -72,6 +72,8 @@ class SensorFit:
     dof: int
     nfev: int
     success: bool
+    #: posterior over prior std of each parameter with a prior (``priors`` of :func:`fit_sensor_flight`)
+    prior_ratio: dict[str, float] = field(default_factory=dict)
 
     def value(self, name: str) -> float:
         return float(self.values[self.names.index(name)])
@@ -290,21 +292,54 @@ def guess_start(flight: SensorFlight, spec: SensorSpec) -> dict[str, float]:
                 direction=direction)
 
 
+@dataclass(frozen=True)
+class _PriorRows:
+    """Gaussian priors as residual rows ``(u[idx] - mean) / std``, in the same chi^2 units as the data's."""
+
+    idx: np.ndarray
+    mean: np.ndarray
+    std: np.ndarray
+
+    def rows(self, u: np.ndarray) -> np.ndarray:
+        return (u[self.idx] - self.mean) / self.std
+
+
+def _prior_rows(names: tuple[str, ...], priors: Mapping[str, tuple[float, float]] | None) -> _PriorRows:
+    """The priors checked against the fit's parameters: each a known name with a finite mean and std > 0."""
+    items = dict(priors or {})
+    for k, v in items.items():
+        if k not in names:
+            raise ValueError(f"prior on {k!r}: not a parameter of this fit; choose from {', '.join(names)}")
+        try:
+            m, sd = (float(x) for x in v)
+        except (TypeError, ValueError):
+            raise ValueError(f"prior on {k!r}: expected (mean, std), got {v!r}") from None
+        if not (math.isfinite(m) and math.isfinite(sd) and sd > 0):
+            raise ValueError(f"prior on {k!r}: mean {m!r} and std {sd!r} must be finite with std > 0")
+    keys = [n for n in names if n in items]
+    return _PriorRows(idx=np.array([names.index(k) for k in keys], dtype=int),
+                      mean=np.array([float(items[k][0]) for k in keys]),
+                      std=np.array([float(items[k][1]) for k in keys]))
+
+
 def _continuation(fr: FlightResidual, names: tuple[str, ...], u0: np.ndarray, xs: np.ndarray, horizons: tuple[int, ...],
-                  max_nfev: int, free: np.ndarray | None, z: np.ndarray, zl: np.ndarray, zh: np.ndarray):
+                  max_nfev: int, prior: _PriorRows, free: np.ndarray | None, z: np.ndarray, zl: np.ndarray,
+                  zh: np.ndarray):
     """One start of :func:`fit_sensor_flight`: least squares over the growing ``horizons``, on the invariant
-    channels (``free``: the parameters solved for, the others held at ``u0``) or on every channel (None).
-    Returns the last horizon's result and one progress line per horizon (a top-level function: a worker
-    process runs it)."""
+    channels (``free``: the parameters solved for, the others held at ``u0``) or on every channel (None),
+    the priors' rows after the data's. Returns the last horizon's result and one progress line per horizon
+    (a top-level function: a worker process runs it)."""
     r0 = fr.r0
     if free is None:
         def fun(zz, h):
-            return fr.residual(dict(zip(names, u0 + xs * zz, strict=True)), h)
+            u = u0 + xs * zz
+            return np.concatenate([fr.residual(dict(zip(names, u, strict=True)), h), prior.rows(u)])
     else:
         def fun(zf, h):
             zz = np.zeros(len(names))
             zz[free] = zf
-            return fr.invariant_residual(dict(zip(names, u0 + xs * zz, strict=True)), h)
+            u = u0 + xs * zz
+            return np.concatenate([fr.invariant_residual(dict(zip(names, u, strict=True)), h), prior.rows(u)])
     lines = []
     with one_blas_thread():
         for h in horizons:
@@ -325,12 +360,13 @@ class _Runs:
     horizons: tuple[int, ...]
     max_nfev: int
     pool: Executor | None
+    prior: _PriorRows
 
     def solve_each(self, starts: list[np.ndarray], *, free: np.ndarray | None, zl: np.ndarray, zh: np.ndarray
                    ) -> Iterator:
         """:func:`_continuation` from each start, yielded in the starts' order. With a pool every start is
         submitted at once; those not begun when the caller stops reading are cancelled."""
-        head = (self.fr, self.names, self.u0, self.xs, self.horizons, self.max_nfev, free)
+        head = (self.fr, self.names, self.u0, self.xs, self.horizons, self.max_nfev, self.prior, free)
         if self.pool is None or len(starts) < 2:
             for z in starts:
                 yield _continuation(*head, z, zl, zh)
@@ -349,7 +385,8 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
                       period: float | None = None, coefficients: tuple[str, ...] = (),
                       scale: np.ndarray | None = None, rtol: float = 1e-8, max_nfev: int = 200,
                       n_phases: int = 12, n_periods: int = 4, horizon_rows: tuple[int, ...] = (40, 80, 160),
-                      pool: Executor | None = None, log=None) -> SensorFit:
+                      pool: Executor | None = None, log=None,
+                      priors: Mapping[str, tuple[float, float]] | None = None) -> SensorFit:
     """Fit one flight's rows from its release to its impact (:data:`FIT_NAMES`, module docstring).
 
     Args:
@@ -371,6 +408,9 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
         pool: a ``concurrent.futures`` executor of processes to run the stages' starts in, or None: in turn,
             here. The fit does not depend on it.
         log: a callable taking a line of progress, or None.
+        priors: Gaussian priors ``{parameter: (mean, std)}`` on any of the fit's parameters (e.g. ``speed``,
+            ``height``, a coefficient), in their units: the fit is then a MAP estimate, ``chi2`` includes
+            the priors' rows and the result's ``prior_ratio`` gives each one's posterior over prior std.
 
     The fit runs in two stages: first on what neither the spin angle nor the board's direction changes
     (|a_xy|, az, |g_xy|, gz, p) from ``n_periods`` row periods, then from the best of those on every
@@ -378,12 +418,14 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
     chi^2/dof <= :data:`AT_NOISE`).
 
     Raises:
-        ValueError: a flight without release or impact rows, or a guess that lacks a needed value.
+        ValueError: a flight without release or impact rows, a guess that lacks a needed value, or a prior
+            on an unknown parameter or with a non-finite mean or a std that is not positive.
     """
     fr = FlightResidual(flight, spec=spec, model=model, disc=disc, air=air, period=period,
                         coefficients=coefficients, scale=scale, rtol=rtol)
     r0, r1, data = fr.r0, fr.r1, fr.data
     names = fr.names
+    prior = _prior_rows(names, priors)
     g = dict(guess)
     g.setdefault("spin", float(data[r0 + 1, 5]) if np.isfinite(data[r0 + 1, 5]) else 50.0)
     g.setdefault("p0", float(data[r0, 6]) + fr.air.density * fr.air.gravity * g.get("height", 1.0))
@@ -408,7 +450,8 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
     # each stage grows the rows it fits (a continuation): the minimum is narrow (a 0.1 % error of the
     # period turns the wobble seen by the gyro by 0.1 rad at the end), its basin wide only early on
     horizons = tuple(r0 + h for h in horizon_rows if r0 + h < r1 + 1) + (r1 + 1,)
-    runs = _Runs(fr=fr, names=tuple(names), u0=u0, xs=xs, horizons=horizons, max_nfev=max_nfev, pool=pool)
+    runs = _Runs(fr=fr, names=tuple(names), u0=u0, xs=xs, horizons=horizons, max_nfev=max_nfev, pool=pool,
+                 prior=prior)
 
     # stage 1: what the spin angle and the board's direction leave alone (|a_xy|, az, |g_xy|, gz, p)
     # from several row periods across the declared bounds (the period trades against the release speed)
@@ -459,5 +502,6 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
     chi2 = float(2 * sol.cost)
     std = gauss_newton_std(sol.jac / xs, chi2, dof)  # J in d residual / d u
     pred, rms = fr.misfit(dict(zip(names, x_best, strict=True)))
+    ratio = {names[k]: float(std[k] / sd) for k, sd in zip(prior.idx, prior.std, strict=True)}
     return SensorFit(names=names, values=x_best, std=std, rms=rms, predicted=pred, chi2=chi2, dof=dof,
-                     nfev=int(sol.nfev), success=bool(sol.success))
+                     nfev=int(sol.nfev), success=bool(sol.success), prior_ratio=ratio)

@@ -1,0 +1,76 @@
+"""Priors in the one-log fit (``imufit.fit_sensor_flight(priors=...)``), checked against the linear-Gaussian
+update.
+
+Near a minimum the fit is linear in its parameters, so a Gaussian prior ``N(m, sigma_p^2)`` on one parameter
+moves its estimate and shrinks its std by amounts known in closed form from the fit without the prior
+(estimate ``theta``, std ``sigma_d = sqrt(s C)``, where ``C`` is the Gauss-Newton variance and ``s`` the
+fit's chi^2/dof, by which ``std`` is scaled). With ``m = theta + sigma_d`` and ``sigma_p = sigma_d``
+(Sherman-Morrison on the one prior row):
+
+* the MAP estimate moves by ``sigma_d / (1 + s)``;
+* the posterior std over the prior std is ``sqrt(s' / (1 + s))``, ``s'`` the MAP fit's chi^2/dof.
+
+Measured (2026-12-25): speed, pitch and spin agree with both to 1e-4 relative. The height is left out:
+its std (0.11 m, the barometer sees changes of height and the landing term its end) spans a range where the
+misfit is not quadratic, and there the update is not the linear one (moved 0.25 sigma_d, ratio 0.45).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from frisbee_gym.identify.imu import ImuMount, synthetic_sensor_log
+from frisbee_gym.identify.imufit import fit_sensor_flight
+from frisbee_gym.identify.sensorlog import FLATBALL_INS
+
+NOISE = np.array([0.0018] * 3 + [0.0012] * 3 + [0.3])  # the real logs' rest noise (tests/test_imu_model.py)
+#: the synthetic backhand of tests/test_imu_model.py, its start at a phase from which the fit reaches the minimum
+GUESS = dict(speed=10.4, pitch=7.2, roll=3.5, aoa=3.4, height=1.1, r=0.0200, direction=0.05, period=0.0128,
+             phase=1.497)
+
+
+@pytest.fixture(scope="module")
+def flight():
+    mount = ImuMount(offset=(0.0195, 0.0068, 0.0), azimuth=0.3)
+    log = synthetic_sensor_log([(10.0, -58.0, 8.0, 5.0, 3.0, 1.2)], mount=mount, spec=FLATBALL_INS,
+                               sample_period=0.0131, noise=NOISE, imu_delay=0.5 / FLATBALL_INS.imu_rate_hz, seed=3)
+    return log.flights[0]
+
+
+def _fit(flight, priors=None):
+    return fit_sensor_flight(flight, spec=FLATBALL_INS, guess=GUESS, n_phases=1, n_periods=1, priors=priors)
+
+
+@pytest.fixture(scope="module")
+def plain(flight):
+    return _fit(flight)
+
+
+@pytest.mark.parametrize("name", ["speed", "pitch", "spin"])
+def test_a_prior_updates_as_the_linear_gaussian_model_says(flight, plain, name):
+    theta, sd = plain.value(name), plain.sigma(name)
+    s = plain.chi2 / plain.dof
+    assert s == pytest.approx(1.0, abs=0.3)  # at the noise: the fit is at its minimum
+    fit = _fit(flight, {name: (theta + sd, sd)})
+    assert (fit.value(name) - theta) / sd == pytest.approx(1.0 / (1.0 + s), rel=0.01)
+    assert fit.prior_ratio[name] == pytest.approx(math.sqrt(fit.chi2 / fit.dof / (1.0 + s)), rel=0.01)
+    assert fit.prior_ratio[name] == pytest.approx(fit.sigma(name) / sd)
+    assert set(fit.prior_ratio) == {name}
+
+
+def test_without_priors_there_is_no_ratio(plain):
+    assert plain.prior_ratio == {}
+
+
+@pytest.mark.parametrize(("priors", "message"), [
+    ({"velocity": (10.0, 1.0)}, "not a parameter of this fit"),
+    ({"speed": (10.0, 0.0)}, "std > 0"),
+    ({"speed": (math.nan, 1.0)}, "must be finite"),
+    ({"speed": 10.0}, "expected \\(mean, std\\)"),
+])
+def test_a_bad_prior_is_named(flight, priors, message):
+    with pytest.raises(ValueError, match=message):
+        _fit(flight, priors)
