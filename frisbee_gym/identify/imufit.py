@@ -304,22 +304,30 @@ class _PriorRows:
         return (u[self.idx] - self.mean) / self.std
 
 
+def prior_pair(name: str, value) -> tuple[float, float]:
+    """A sensor fit's prior ``(mean, std)`` on parameter ``name``, checked: two numbers, finite, std > 0.
+
+    Raises:
+        ValueError: naming the parameter and what is wrong.
+    """
+    try:
+        m, sd = (float(x) for x in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"prior {name}: expected (mean, std), got {value!r}") from None
+    if not (math.isfinite(m) and math.isfinite(sd) and sd > 0):
+        raise ValueError(f"prior {name}: mean {m!r} and std {sd!r} must be finite with std > 0")
+    return m, sd
+
+
 def _prior_rows(names: tuple[str, ...], priors: Mapping[str, tuple[float, float]] | None) -> _PriorRows:
-    """The priors checked against the fit's parameters: each a known name with a finite mean and std > 0."""
-    items = dict(priors or {})
-    for k, v in items.items():
-        if k not in names:
-            raise ValueError(f"prior on {k!r}: not a parameter of this fit; choose from {', '.join(names)}")
-        try:
-            m, sd = (float(x) for x in v)
-        except (TypeError, ValueError):
-            raise ValueError(f"prior on {k!r}: expected (mean, std), got {v!r}") from None
-        if not (math.isfinite(m) and math.isfinite(sd) and sd > 0):
-            raise ValueError(f"prior on {k!r}: mean {m!r} and std {sd!r} must be finite with std > 0")
+    """The priors checked against the fit's parameters: each a known name (:func:`prior_pair`)."""
+    items = {k: prior_pair(k, v) for k, v in (priors or {}).items()}
+    unknown = [k for k in items if k not in names]
+    if unknown:
+        raise ValueError(f"prior {unknown[0]}: not a parameter of this fit; choose from {', '.join(names)}")
     keys = [n for n in names if n in items]
     return _PriorRows(idx=np.array([names.index(k) for k in keys], dtype=int),
-                      mean=np.array([float(items[k][0]) for k in keys]),
-                      std=np.array([float(items[k][1]) for k in keys]))
+                      mean=np.array([items[k][0] for k in keys]), std=np.array([items[k][1] for k in keys]))
 
 
 def _continuation(fr: FlightResidual, names: tuple[str, ...], u0: np.ndarray, xs: np.ndarray, horizons: tuple[int, ...],

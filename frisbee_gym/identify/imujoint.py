@@ -28,7 +28,16 @@ from scipy.optimize import least_squares
 
 from frisbee_gym.physics import PARAM_INDEX, Air, Disc
 
-from .imufit import _XSCALE, RELEASE_NAMES, FlightResidual, bounds, gauss_newton_std, inside, wrap_angles
+from .imufit import (
+    _XSCALE,
+    RELEASE_NAMES,
+    FlightResidual,
+    bounds,
+    gauss_newton_std,
+    inside,
+    prior_pair,
+    wrap_angles,
+)
 from .sensorlog import SensorFlight, SensorSpec
 from .solver import one_blas_thread
 
@@ -228,9 +237,7 @@ class _PriorRows:
     @classmethod
     def of(cls, lay: _Layout, priors: Mapping[str, tuple[float, float]], u0: np.ndarray, xs: np.ndarray
            ) -> _PriorRows:
-        for k, (m, sd) in priors.items():
-            if not (np.isfinite(m) and np.isfinite(sd) and sd > 0):
-                raise ValueError(f"prior {k}: mean {m!r} and std {sd!r} must be finite with std > 0")
+        priors = {k: prior_pair(k, v) for k, v in priors.items()}
         idx, names = [], []
         for k, n in enumerate(lay.shared):
             if n in priors:
