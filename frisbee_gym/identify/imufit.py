@@ -18,7 +18,8 @@ floored at :data:`NOISE_FLOOR`, the quantization's LSB / sqrt 12) and whitened (
 noise from row to row, :func:`.imu.noise_correlation`; the barometer counts once per reading), so its sum
 of squares is a chi^2 when the model is right, and ``std`` is the Gauss-Newton estimate
 ``sqrt(diag((J^T J)^-1) chi^2 / dof)``. One more term ties the flight to the log's landing: the centre of mass
-reaches the ground half a row after ``impact_row``, within :data:`LANDING_M`.
+reaches the ground half a row after ``impact_row``, within :data:`LANDING_M`. Gaussian priors on any parameter
+(``priors``) add one row each, ``(value - mean) / std``: the fit is then a MAP estimate.
 """
 
 from __future__ import annotations
