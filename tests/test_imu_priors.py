@@ -74,3 +74,22 @@ def test_without_priors_there_is_no_ratio(plain):
 def test_a_bad_prior_is_named(flight, priors, message):
     with pytest.raises(ValueError, match=message):
         _fit(flight, priors)
+
+
+def test_the_loops_starts_take_the_priors(flight, monkeypatch):
+    """``log_starts`` (the throws' own fits that start ``frisbee-gym identify`` on logs) hands the priors to
+    each own fit, so that the starts are MAP fits under the priors the joint fit uses."""
+    from frisbee_gym.identify import imucli
+
+    seen = []
+
+    def fake(f, **kw):
+        seen.append(kw["priors"])
+        return _fit(f, kw["priors"])
+
+    monkeypatch.setattr(imucli, "fit_sensor_flight", fake)
+    priors = {"spin": (-58.0, 0.5)}
+    starts = imucli.log_starts([flight], FLATBALL_INS, coefficients=(), model="hummel-long", disc=None, air=None,
+                               workers=1, priors=priors)
+    assert seen == [priors]
+    assert set(starts[0]) >= {"speed", "spin", "height"}

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
@@ -55,18 +55,21 @@ def is_sensor_log(path: str | Path) -> bool:
 
 
 def one_log_start(flight: SensorFlight, spec: SensorSpec, *, coefficients: tuple[str, ...], model, disc, air,
-                  pool: Executor | None = None, log=None) -> dict[str, float]:
+                  pool: Executor | None = None, log=None, priors: Mapping[str, tuple[float, float]] | None = None
+                  ) -> dict[str, float]:
     """A throw's start for the joint fit: its own fit (:func:`.imufit.fit_sensor_flight`) from
-    :func:`.imufit.guess_start`; ``pool``: a process executor the fit's starts run in (None: here)."""
+    :func:`.imufit.guess_start`, a MAP fit under ``priors``; ``pool``: a process executor the fit's starts run
+    in (None: here)."""
     fit = fit_sensor_flight(flight, spec=spec, guess=guess_start(flight, spec), coefficients=coefficients,
-                            model=model, disc=disc, air=air, pool=pool)
+                            model=model, disc=disc, air=air, pool=pool, priors=priors)
     if log:
         log(f"{flight.name}: its own fit, chi2/dof {fit.chi2 / fit.dof:.4g}")
     return dict(zip(fit.names, map(float, fit.values), strict=True))
 
 
 def log_starts(flights: Sequence[SensorFlight], spec: SensorSpec, *, coefficients: tuple[str, ...], model, disc,
-               air, workers: int | None = None, log=None) -> list[dict[str, float]]:
+               air, workers: int | None = None, log=None, priors: Mapping[str, tuple[float, float]] | None = None
+               ) -> list[dict[str, float]]:
     """:func:`one_log_start` for every throw, in turn, each fit's independent starts (its row periods, then
     its spin phases) spread over ``workers`` processes.
 
@@ -81,6 +84,8 @@ def log_starts(flights: Sequence[SensorFlight], spec: SensorSpec, *, coefficient
             computation in any process (one BLAS thread, no shared state) and the starts' results are read
             in their order, so the throws' starts do not depend on ``workers``.
         log: a callable taking a line of progress, or None.
+        priors: Gaussian priors ``name -> (mean, std)`` on each own fit's parameters (those the joint fit
+            takes, :func:`sensor_priors`), so that the starts are MAP fits under the priors the loop uses.
 
     Returns:
         Per throw, in the order given, its start by parameter name.
@@ -92,7 +97,7 @@ def log_starts(flights: Sequence[SensorFlight], spec: SensorSpec, *, coefficient
         workers = os.cpu_count() or 1
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers!r}")
-    kw = dict(coefficients=tuple(coefficients), model=model, disc=disc, air=air, log=log)
+    kw = dict(coefficients=tuple(coefficients), model=model, disc=disc, air=air, log=log, priors=priors)
     if workers == 1:
         return [one_log_start(f, spec, **kw) for f in flights]
     # spawn, not fork: a forked numba or BLAS thread pool is not safe to reuse
@@ -148,7 +153,7 @@ def run_sensor_logs(args, *, effects, disc, log) -> int:
         return 2
     window = args.holdout_window if args.holdout_window is not None else DEFAULT_WINDOW_S
     kw = dict(model=args.model, disc=disc, air=None)
-    starts = log_starts(flights, spec, coefficients=coefficients, log=log, **kw)
+    starts = log_starts(flights, spec, coefficients=coefficients, log=log, priors=priors, **kw)
     idn = identify_sensor_logs(flights, spec=spec, starts=starts, coefficients=coefficients, effects=effects,
                                window_s=window, log=log, priors=priors, **kw)
     rep = sensor_report(idn, flights, model=args.model)
