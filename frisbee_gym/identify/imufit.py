@@ -38,6 +38,7 @@ from frisbee_gym.physics import PARAM_INDEX, Air, Disc, get_model, param_matrix,
 from frisbee_gym.physics.frames import quat_to_matrix
 
 from .imu import FlightStart, ImuMount, LogTiming, noise_correlation, predict_rows, rest_noise
+from .priors import checked_prior
 from .sensorlog import SensorFlight, SensorSpec, rows_per_reading
 from .solver import one_blas_thread
 
@@ -294,45 +295,45 @@ def guess_start(flight: SensorFlight, spec: SensorSpec) -> dict[str, float]:
 
 
 @dataclass(frozen=True)
-class _PriorRows:
-    """Gaussian priors as residual rows ``(u[idx] - mean) / std``, in the same chi^2 units as the data's."""
+class PriorRows:
+    """Gaussian priors as residual rows ``(u[idx] - mean) / std``, in the data's chi^2 units, linear in the
+    solver's ``z = (u - u0) / xs``: ``rows(z) = c + jac @ z``. One sensor fit's (:func:`fit_sensor_flight`)
+    or several logs' (:mod:`.imujoint`)."""
 
     idx: np.ndarray
-    mean: np.ndarray
+    names: tuple[str, ...]
     std: np.ndarray
+    c: np.ndarray  # rows at z = 0
+    jac: np.ndarray  # (n_priors, n)
 
-    def rows(self, u: np.ndarray) -> np.ndarray:
-        return (u[self.idx] - self.mean) / self.std
+    @classmethod
+    def at(cls, idx: list[int], names: list[str], pairs: list[tuple[float, float]], u0: np.ndarray,
+           xs: np.ndarray) -> PriorRows:
+        """The rows of priors ``pairs[k] = (mean, std)`` on the parameters ``u[idx[k]]``, labelled ``names[k]``."""
+        idx_a = np.array(idx, dtype=int)
+        mean = np.array([m for m, _ in pairs], dtype=float)
+        std = np.array([sd for _, sd in pairs], dtype=float)
+        jac = np.zeros((len(idx_a), len(u0)))
+        jac[np.arange(len(idx_a)), idx_a] = xs[idx_a] / std if len(idx_a) else 0.0
+        return cls(idx=idx_a, names=tuple(names), std=std, c=(u0[idx_a] - mean) / std, jac=jac)
 
-
-def prior_pair(name: str, value) -> tuple[float, float]:
-    """A sensor fit's prior ``(mean, std)`` on parameter ``name``, checked: two numbers, finite, std > 0.
-
-    Raises:
-        ValueError: naming the parameter and what is wrong.
-    """
-    try:
-        m, sd = (float(x) for x in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"prior {name}: expected (mean, std), got {value!r}") from None
-    if not (math.isfinite(m) and math.isfinite(sd) and sd > 0):
-        raise ValueError(f"prior {name}: mean {m!r} and std {sd!r} must be finite with std > 0")
-    return m, sd
+    def rows(self, z: np.ndarray) -> np.ndarray:
+        return self.c + self.jac @ z
 
 
-def _prior_rows(names: tuple[str, ...], priors: Mapping[str, tuple[float, float]] | None) -> _PriorRows:
-    """The priors checked against the fit's parameters: each a known name (:func:`prior_pair`)."""
-    items = {k: prior_pair(k, v) for k, v in (priors or {}).items()}
+def _prior_rows(names: tuple[str, ...], priors: Mapping[str, tuple[float, float]] | None, u0: np.ndarray,
+                xs: np.ndarray) -> PriorRows:
+    """The priors checked (:func:`.priors.checked_prior`) against the fit's parameters, as rows."""
+    items = {k: checked_prior(k, v) for k, v in (priors or {}).items()}
     unknown = [k for k in items if k not in names]
     if unknown:
         raise ValueError(f"prior {unknown[0]}: not a parameter of this fit; choose from {', '.join(names)}")
     keys = [n for n in names if n in items]
-    return _PriorRows(idx=np.array([names.index(k) for k in keys], dtype=int),
-                      mean=np.array([items[k][0] for k in keys]), std=np.array([items[k][1] for k in keys]))
+    return PriorRows.at([names.index(k) for k in keys], keys, [items[k] for k in keys], u0, xs)
 
 
 def _continuation(fr: FlightResidual, names: tuple[str, ...], u0: np.ndarray, xs: np.ndarray, horizons: tuple[int, ...],
-                  max_nfev: int, prior: _PriorRows, free: np.ndarray | None, z: np.ndarray, zl: np.ndarray,
+                  max_nfev: int, prior: PriorRows, free: np.ndarray | None, z: np.ndarray, zl: np.ndarray,
                   zh: np.ndarray):
     """One start of :func:`fit_sensor_flight`: least squares over the growing ``horizons``, on the invariant
     channels (``free``: the parameters solved for, the others held at ``u0``) or on every channel (None),
@@ -341,14 +342,13 @@ def _continuation(fr: FlightResidual, names: tuple[str, ...], u0: np.ndarray, xs
     r0 = fr.r0
     if free is None:
         def fun(zz, h):
-            u = u0 + xs * zz
-            return np.concatenate([fr.residual(dict(zip(names, u, strict=True)), h), prior.rows(u)])
+            return np.concatenate([fr.residual(dict(zip(names, u0 + xs * zz, strict=True)), h), prior.rows(zz)])
     else:
         def fun(zf, h):
             zz = np.zeros(len(names))
             zz[free] = zf
-            u = u0 + xs * zz
-            return np.concatenate([fr.invariant_residual(dict(zip(names, u, strict=True)), h), prior.rows(u)])
+            return np.concatenate([fr.invariant_residual(dict(zip(names, u0 + xs * zz, strict=True)), h),
+                                   prior.rows(zz)])
     lines = []
     with one_blas_thread():
         for h in horizons:
@@ -369,7 +369,7 @@ class _Runs:
     horizons: tuple[int, ...]
     max_nfev: int
     pool: Executor | None
-    prior: _PriorRows
+    prior: PriorRows
 
     def solve_each(self, starts: list[np.ndarray], *, free: np.ndarray | None, zl: np.ndarray, zh: np.ndarray
                    ) -> Iterator:
@@ -434,7 +434,6 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
                         coefficients=coefficients, scale=scale, rtol=rtol)
     r0, r1, data = fr.r0, fr.r1, fr.data
     names = fr.names
-    prior = _prior_rows(names, priors)
     g = dict(guess)
     g.setdefault("spin", float(data[r0 + 1, 5]) if np.isfinite(data[r0 + 1, 5]) else 50.0)
     g.setdefault("p0", float(data[r0, 6]) + fr.air.density * fr.air.gravity * g.get("height", 1.0))
@@ -450,6 +449,7 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
     lo, hi = bounds(names, spec, spin=u0[names.index("spin")])
     u0 = inside(u0, lo, hi)
     xs = np.array([_XSCALE.get(n, max(abs(g[n]), 1e-4)) for n in names])
+    prior = _prior_rows(names, priors, u0, xs)
 
     # the solver works in z = (u - u0) / xs: dimensionless, so that its step tolerance means the same for
     # every parameter (in u, p0's 1e5 Pa would make any period step look converged)
@@ -511,6 +511,6 @@ def fit_sensor_flight(flight: SensorFlight, *, spec: SensorSpec, guess: dict[str
     chi2 = float(2 * sol.cost)
     std = gauss_newton_std(sol.jac / xs, chi2, dof)  # J in d residual / d u
     pred, rms = fr.misfit(dict(zip(names, x_best, strict=True)))
-    ratio = {names[k]: float(std[k] / sd) for k, sd in zip(prior.idx, prior.std, strict=True)}
+    ratio = {n: float(std[k] / sd) for k, n, sd in zip(prior.idx, prior.names, prior.std, strict=True)}
     return SensorFit(names=names, values=x_best, std=std, rms=rms, predicted=pred, chi2=chi2, dof=dof,
                      nfev=int(sol.nfev), success=bool(sol.success), prior_ratio=ratio)

@@ -32,12 +32,13 @@ from .imufit import (
     _XSCALE,
     RELEASE_NAMES,
     FlightResidual,
+    PriorRows,
     bounds,
     gauss_newton_std,
     inside,
-    prior_pair,
     wrap_angles,
 )
+from .priors import checked_prior
 from .sensorlog import SensorFlight, SensorSpec
 from .solver import one_blas_thread
 
@@ -192,7 +193,7 @@ def fit_sensor_flights(flights: Sequence[SensorFlight], *, spec: SensorSpec, sta
     u0, lo, hi, xs = _start(lay, starts, spec, typical or {}, limits or {})
 
     stages = [h for h in sorted(set(horizon_rows)) if rows is None or h < rows] + [rows]
-    prior = _PriorRows.of(lay, priors or {}, u0, xs)
+    prior = _prior_rows(lay, priors or {}, u0, xs)
     z = np.zeros(lay.n)
     zlo, zhi = (lo - u0) / xs, (hi - u0) / xs
     with one_blas_thread():
@@ -224,41 +225,22 @@ def fit_sensor_flights(flights: Sequence[SensorFlight], *, spec: SensorSpec, sta
     return _result(lay, res, flights, sol, u, xs, flight_res, time.perf_counter() - t_start, prior)
 
 
-@dataclass(frozen=True)
-class _PriorRows:
-    """The priors' residual rows ``(u[idx] - mean) / std``, linear in the solver's ``z``."""
-
-    idx: np.ndarray
-    names: tuple[str, ...]
-    std: np.ndarray
-    c: np.ndarray  # rows at z = 0
-    jac: np.ndarray  # (n_priors, n)
-
-    @classmethod
-    def of(cls, lay: _Layout, priors: Mapping[str, tuple[float, float]], u0: np.ndarray, xs: np.ndarray
-           ) -> _PriorRows:
-        priors = {k: prior_pair(k, v) for k, v in priors.items()}
-        idx, names = [], []
-        for k, n in enumerate(lay.shared):
+def _prior_rows(lay: _Layout, priors: Mapping[str, tuple[float, float]], u0: np.ndarray, xs: np.ndarray
+                ) -> PriorRows:
+    """The priors on the shared parameters and on every flight's own (labelled ``i:name``), as rows."""
+    priors = {k: checked_prior(k, v) for k, v in priors.items()}
+    idx, names = [], []
+    for k, n in enumerate(lay.shared):
+        if n in priors:
+            idx.append(k)
+            names.append(n)
+    for i in range(lay.n_flights):
+        sl = lay.own_slice(i)
+        for k, n in zip(range(sl.start, sl.stop), lay.own, strict=True):
             if n in priors:
                 idx.append(k)
-                names.append(n)
-        for i in range(lay.n_flights):
-            sl = lay.own_slice(i)
-            for k, n in zip(range(sl.start, sl.stop), lay.own, strict=True):
-                if n in priors:
-                    idx.append(k)
-                    names.append(f"{i}:{n}")
-        idx = np.array(idx, dtype=int)
-        key = [n.split(":")[-1] for n in names]
-        mean = np.array([priors[n][0] for n in key], dtype=float)
-        std = np.array([priors[n][1] for n in key], dtype=float)
-        jac = np.zeros((len(idx), lay.n))
-        jac[np.arange(len(idx)), idx] = xs[idx] / std if len(idx) else 0.0
-        return cls(idx=idx, names=tuple(names), std=std, c=(u0[idx] - mean) / std, jac=jac)
-
-    def rows(self, z: np.ndarray) -> np.ndarray:
-        return self.c + self.jac @ z
+                names.append(f"{i}:{n}")
+    return PriorRows.at(idx, names, [priors[n.split(":")[-1]] for n in names], u0, xs)
 
 
 def _own_fit(z, i, u0, xs, zlo, zhi, lay: _Layout, res, max_nfev: int, rows: int | None) -> np.ndarray:
@@ -322,7 +304,7 @@ def _block_jacobian(z, u0, xs, lay: _Layout, flight_res, lo, hi) -> np.ndarray:
     return J
 
 
-def _result(lay: _Layout, res, flights, sol, u, xs, flight_res, wall_s: float, prior: _PriorRows
+def _result(lay: _Layout, res, flights, sol, u, xs, flight_res, wall_s: float, prior: PriorRows
             ) -> JointSensorFit:
     """The fit's record: values, Gauss-Newton standard deviations ``sqrt(diag((J^T J)^-1) chi^2 / dof)``,
     per-flight misfits."""

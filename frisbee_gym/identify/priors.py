@@ -34,6 +34,21 @@ RELEASE_KEYS: dict[str, tuple[tuple[int, float], ...]] = {"height": ((2, -1.0),)
 DISC_KEYS = ("mass", "diameter", "area", "Ia", "Id")
 
 
+def checked_prior(name: str, value) -> tuple[float, float]:
+    """A prior ``(mean, std)`` on ``name``, checked: two numbers, finite, std > 0.
+
+    Raises:
+        ValueError: naming the prior and what is wrong.
+    """
+    try:
+        m, sd = (float(x) for x in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"prior {name}: expected (mean, std), got {value!r}") from None
+    if not (math.isfinite(m) and math.isfinite(sd) and sd > 0):
+        raise ValueError(f"prior {name}: mean {m!r} and std {sd!r} must be finite with std > 0")
+    return m, sd
+
+
 @dataclass(frozen=True)
 class Priors:
     """Gaussian priors ``name -> (mean, std)``: on coefficients and on each flight's release."""
@@ -43,9 +58,8 @@ class Priors:
 
     def __post_init__(self) -> None:
         for group in (self.coefficients, self.release):
-            for k, (m, s) in group.items():
-                if not (math.isfinite(m) and math.isfinite(s) and s > 0):
-                    raise ValueError(f"prior {k}: mean {m!r} and std {s!r} must be finite with std > 0")
+            for k, v in group.items():
+                checked_prior(k, v)
         for k in self.release:
             if k not in RELEASE_KEYS:
                 raise ValueError(f"release prior {k!r}: choose from {', '.join(RELEASE_KEYS)}")
