@@ -141,6 +141,34 @@ def test_precession_rate_is_moment_over_ia_spin(method, rtol):
         np.testing.assert_allclose(quat_to_matrix(y[6:10])[:, 2], rot_x(omega_p * t) @ [0, 0, 1], atol=1e-6)
 
 
+@pytest.mark.parametrize("method,rtol", METHODS)
+def test_damped_nutation_decays_at_qad_c_over_id(method, rtol):
+    """The damping moments on a wobble (Sec. 2.3.3, code form ``qad (CRp w_roll, CMq w_lat)``): with
+    CMq = CRp = c and nothing else acting, the transverse moment is ``qad c w_perp``, so Euler's equations
+    in body axes are linear, ``Id zeta' = (i (Ia - Id) w3 + qad c) zeta`` for ``zeta = w_x + i w_y``:
+    the wobble turns at ``(Ia/Id - 1) w3`` in the disc's axes and decays at exactly ``qad |c| / Id``.
+
+    No lift, no drag, g ~ 0: the disc flies straight at constant speed and the spin w3 stays constant. The
+    wobble is small (a 0.5-deg cone), so the angle of attack stays in the measured range. This is the rate
+    the sensor logs' nutation is read against (docs/identify.md, "The wobble is a nutation").
+    """
+    v, spin, c = 12.0, 60.0, -0.01
+    d = 2 * math.sqrt(AREA / math.pi)
+    qad = 0.5 * RHO * v * v * AREA * d
+    model = zero_model(CMq=c, CRp=c)
+    P = param_matrix(model, air=Air(gravity=1e-9))
+    y0 = release_state(Release(speed=v, spin=spin, pitch=0.0, roll=0.0, aoa=0.0, height=100.0))
+    y0[10:13] += quat_to_matrix(y0[6:10]) @ np.array([1.0, 0.0, 0.0])
+    r = simulate(y0, model=model, params=P, ground=False, t_end=0.5, dt_out=0.005, rtol=rtol, atol=rtol / 10,
+                 method=method)
+    wb = np.einsum("nji,nj->ni", np.array([quat_to_matrix(q) for q in r.state[:, 6:10]]), r.omega)
+    w3 = wb[0, 2]
+    np.testing.assert_allclose(wb[:, 2], w3, rtol=1e-9)
+    zeta = wb[:, 0] + 1j * wb[:, 1]
+    expected = zeta[0] * np.exp((1j * (IA - ID) / ID * w3 + qad * c / ID) * r.t)
+    np.testing.assert_allclose(zeta, expected, rtol=0, atol=1e-6 * abs(zeta[0]))
+
+
 def test_spin_down_is_exponential():
     """Code form: Ia d(spin)/dt = CNr * spin, so spin(t) = spin0 exp(CNr t / Ia)."""
     cnr = -1e-3
