@@ -208,8 +208,8 @@ def main() -> None:
     ap.add_argument("plot", nargs="?", default=None)
     ap.add_argument("--arm-model", default="measured-release", choices=sorted(ARM_MODELS))
     ap.add_argument("--oracle-generations", type=int, default=GENERATIONS,
-                    help="CMA-ES generations of the maximal throw printed after the table (0: none; 1500 take "
-                         "about 50 s on an idle 2-core host)")
+                    help="CMA-ES generations of the maximal throw printed after the table (0: none; the default "
+                         "6000 take about 4 min on the 2-core host)")
     args = ap.parse_args()
     rep = report(arm_model=args.arm_model)
     if args.plot:

@@ -26,10 +26,10 @@ from frisbee_gym.envs.arm_task import TORSO_WORK_LIMIT_J
 from frisbee_gym.envs.arm_throw import ArmThrowEnv
 from frisbee_gym.envs.arm_vector import ArmThrowVectorEnv
 
-#: CMA-ES generations of the default search: 1,500 (48,000 episodes, about 50 s on an idle 2-core host)
-#: reach 74.5 m, where 300 reached 59.6 m and a PPO run 63.3 m (docs/arm.md, "The maximal throw"); the
-#: best still gains about 0.1 m per 100 generations at the end.
-GENERATIONS = 1500
+#: CMA-ES generations of the default search: 6,000 (192,000 episodes, about 4 min on the 2-core host)
+#: reach 78.3 m, and 20,000 only 0.3 m more (docs/arm.md, "The maximal throw": converged to the seed's
+#: optimum; another seed's lies 1.9 % higher). 1,500 (74.5 m) were still climbing.
+GENERATIONS = 6000
 #: the oracle's env: the default env without start noise or effort cost (a throw, not a policy)
 ORACLE_ENV = {"start_noise_deg": 0.0, "start_rate_noise": 0.0, "effort_weight": 0.0}
 RELEASE_SPAN = 10.0  # one unit of the release gene moves the release by this many control steps
