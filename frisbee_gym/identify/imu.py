@@ -369,6 +369,14 @@ def rest_noise(flight: SensorFlight) -> RestNoise:
     return RestNoise(mean=mean, std=std, n=n)
 
 
+def release_state(speed, spin, pitch, roll, aoa, height, wobble_x=0.0, wobble_y=0.0) -> np.ndarray:
+    """(13,) a public release state with a wobble: ``(wobble_x, wobble_y, 0)`` body-axis angular velocity (rad/s)
+    added to :func:`~frisbee_gym.physics.release_states`' spin."""
+    y = release_states(speed, spin, pitch, roll, aoa, height)[0]
+    y[10:13] += quat_to_matrix(y[6:10]) @ np.array([wobble_x, wobble_y, 0.0])
+    return y
+
+
 def synthetic_sensor_log(releases, *, mount: ImuMount, spec: SensorSpec, sample_period: float,
                          noise: np.ndarray, bias: np.ndarray | None = None, model="hummel-long",
                          disc: Disc | None = None, air: Air | None = None, p0: float = 94940.0,
@@ -378,7 +386,8 @@ def synthetic_sensor_log(releases, *, mount: ImuMount, spec: SensorSpec, sample_
     like the real logs' at rest, and a rest stretch after the landing (the disc lying level, right side up).
 
     Args:
-        releases: rows ``(speed, spin, pitch, roll, aoa, height)`` (see :data:`.synth.THESIS_LIKE`).
+        releases: rows ``(speed, spin, pitch, roll, aoa, height)`` (see :data:`.synth.THESIS_LIKE`), or with
+            the release's wobble ``(..., wobble_x, wobble_y)`` (body-axis rad/s, :func:`release_state`).
         mount: the planted board.
         spec: the sensor's facts.
         sample_period: the planted row period, s.
@@ -399,7 +408,10 @@ def synthetic_sensor_log(releases, *, mount: ImuMount, spec: SensorSpec, sample_
     disc = disc or Disc()
     air = air or Air()
     rel = np.atleast_2d(np.asarray(releases, dtype=float))
-    y0 = release_states(*rel.T)
+    if rel.shape[1] not in (6, 8):
+        raise ValueError(f"releases must be rows of 6 or 8 numbers (speed, spin, pitch, roll, aoa, height"
+                         f"[, wobble_x, wobble_y]), got shape {rel.shape}")
+    y0 = np.array([release_state(*row) for row in rel])
     m = get_model(model) if isinstance(model, str) else model
     P = param_matrix(m, disc, air)
     land = simulate_batch(y0, model=m, params=P, t_end=30.0, ground=True, rtol=1e-9, atol=1e-9).flight_time_s

@@ -34,10 +34,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import least_squares
 
-from frisbee_gym.physics import PARAM_INDEX, Air, Disc, get_model, param_matrix, release_states
-from frisbee_gym.physics.frames import quat_to_matrix
+from frisbee_gym.physics import PARAM_INDEX, Air, Disc, get_model, param_matrix
 
-from .imu import FlightStart, ImuMount, LogTiming, noise_correlation, predict_rows, rest_noise
+from .imu import FlightStart, ImuMount, LogTiming, noise_correlation, predict_rows, release_state, rest_noise
 from .priors import checked_prior
 from .sensorlog import SensorFlight, SensorSpec, rows_per_reading
 from .solver import one_blas_thread
@@ -125,14 +124,6 @@ def wrap_angles(names: tuple[str, ...], values: np.ndarray) -> np.ndarray:
             k = names.index(n)
             out[k] = math.pi - (math.pi - out[k]) % (2 * math.pi)
     return out
-
-
-def release_state(speed, spin, pitch, roll, aoa, height, wobble_x=0.0, wobble_y=0.0) -> np.ndarray:
-    """(13,) a public release state with a wobble: ``(wobble_x, wobble_y, 0)`` body-axis angular velocity added
-    to :func:`~frisbee_gym.physics.release_states`' spin."""
-    y = release_states(speed, spin, pitch, roll, aoa, height)[0]
-    y[10:13] += quat_to_matrix(y[6:10]) @ np.array([wobble_x, wobble_y, 0.0])
-    return y
 
 
 def _whitened(r: np.ndarray, rho: np.ndarray, reads: np.ndarray) -> np.ndarray:
