@@ -25,7 +25,7 @@ from frisbee_gym.physics import MODEL_NAMES
 
 from .camera import parse_camera
 from .data import DataError, read_flights
-from .effects import EFFECT_NAMES, parse_effects
+from .effects import EFFECT_NAMES, SENSOR_LIBRARY, parse_effects
 from .holdout import holdout_report
 from .imucli import DEFAULT_FIT, DEFAULT_WINDOW_S, is_sensor_log, run_sensor_logs
 from .params import parse_fit
@@ -49,7 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
                    f"list (default for sensor logs: {DEFAULT_FIT})")
     p.add_argument("--effects", default="auto",
                    help=f"auto (select from the library), none, or a comma list of {', '.join(EFFECT_NAMES)} "
-                   "(added without selection)")
+                   f"(added without selection); sensor logs also {', '.join(SENSOR_LIBRARY)}")
     p.add_argument("--report", help="write the JSON report here")
     p.add_argument("--plot", help="write the residual plot (PNG) here")
     p.add_argument("--marker-height", type=float, default=0.015,
@@ -78,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as exc:  # argparse: 0 for --help, 2 for bad arguments
         return int(exc.code or 0)
     try:
-        effects = parse_effects(args.effects)
+        effects = parse_effects(args.effects, known=(*EFFECT_NAMES, *SENSOR_LIBRARY))
         disc = parse_disc(args.disc)
         if args.holdout_window is not None and not (args.holdout_window > 0):
             raise ValueError(f"--holdout-window must be positive, got {args.holdout_window}")
@@ -91,6 +91,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.holdout_window is None:
         args.holdout_window = 1.5
     try:
+        only_logs = [n for n in effects or () if n in SENSOR_LIBRARY]
+        if only_logs:
+            raise ValueError(f"effect {only_logs[0]!r} is seen by sensor logs only, not by tracks")
         fit = parse_fit(args.fit or "all")
         disc = parse_disc(args.disc)
         priors = parse_priors(args.prior, args.prior_release)

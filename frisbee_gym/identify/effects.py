@@ -40,6 +40,13 @@ Named effects (parameter names as they appear in the report):
 
       dCL = CL_S S,  dCD = CD_S S                                -> columns x_L_S, x_D_S
 
+* ``damping`` (sensor logs only, :data:`SENSOR_LIBRARY`): the pitch and roll damping derivatives CMq and
+  CRp freed from the declared model's. A camera's track hardly sees them; an onboard gyro sees the wobble
+  they damp, a nutation that decays at ``q A d (|CMq| + |CRp|) / (2 Id)`` (docs/identify.md, "The wobble
+  is a nutation": the flatball-ins logs' decays 4-6 x slower than Hummel's long-flight values give)::
+
+      M_roll = q A d CRp w_roll,  M_pitch = q A d CMq w_lat      -> columns CMq, CRp (values)
+
 * ``residual``: a generic, data-driven residual force for effects in no library: a sparse
   combination of the 24 extra-force terms (SINDy-like: sequential selection over the library of terms
   in alpha, speed and spin, each term kept only where an information criterion says it explains the
@@ -142,6 +149,22 @@ SPIN_LIFT = Effect(
 LIBRARY: dict[str, Effect] = {e.name: e for e in (WIND, SHEAR, MAGNUS, SPIN_LIFT)}
 EFFECT_NAMES: tuple[str, ...] = (*LIBRARY, "residual")
 
+#: Hummel's long-flight damping derivatives (App. A, Table 3-2), the typical size of ``damping``'s parameters
+_LONG_CMQ, _LONG_CRP = -1.44e-2, -1.25e-2
+DAMPING = Effect(
+    name="damping",
+    params=("CMq", "CRp"),
+    columns=("CMq", "CRp"),
+    typical=(abs(_LONG_CMQ), abs(_LONG_CRP)),
+    units=("s/rad", "s/rad"),
+    equation="the pitch and roll damping derivatives freed from the declared model's: M = q A d (CRp w_roll, "
+    "CMq w_lat), the moments that damp a wobble (its nutation decays at q A d (|CMq| + |CRp|) / (2 Id))",
+    bound=0.1,
+)
+#: Effects only an onboard log sees, beside :data:`LIBRARY` (the sensor loop's candidates,
+#: :func:`frisbee_gym.identify.imuloop.candidates`). Their columns hold values, not increments.
+SENSOR_LIBRARY: dict[str, Effect] = {e.name: e for e in (DAMPING,)}
+
 
 def residual_effect(columns: tuple[str, ...] | list[str]) -> Effect:
     """The generic data-driven residual force restricted to the given extra-force columns."""
@@ -172,8 +195,8 @@ def residual_library(fitted: tuple[str, ...] | list[str]) -> tuple[str, ...]:
     return tuple(c for c in EXTRA_NAMES if c not in drop)
 
 
-def parse_effects(spec: str) -> tuple[str, ...] | None:
-    """``auto`` -> None (all candidates), ``none`` -> (), else a comma list of known effect names."""
+def parse_effects(spec: str, *, known: tuple[str, ...] = EFFECT_NAMES) -> tuple[str, ...] | None:
+    """``auto`` -> None (all candidates), ``none`` -> (), else a comma list of names in ``known``."""
     s = spec.strip().lower()
     if s == "auto":
         return None
@@ -181,6 +204,6 @@ def parse_effects(spec: str) -> tuple[str, ...] | None:
         return ()
     names = tuple(x.strip() for x in s.split(",") if x.strip())
     for n in names:
-        if n not in EFFECT_NAMES:
-            raise ValueError(f"unknown effect {n!r}; choose from {', '.join(EFFECT_NAMES)}, or auto / none")
+        if n not in known:
+            raise ValueError(f"unknown effect {n!r}; choose from {', '.join(known)}, or auto / none")
     return names

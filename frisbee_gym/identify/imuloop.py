@@ -5,12 +5,14 @@ judge each one on throws the fit has not seen.
 1. The declared fit (:func:`.imujoint.fit_sensor_flights`): the named coefficients and the board shared,
    each throw its own release; from the starts and by the fit's continuation over the rows, the lower
    chi^2 kept.
-2. Each candidate of the library (:data:`.effects.LIBRARY`, the generic residual aside) refitted from that
-   solution. An effect seen in each throw's own frame (a wind: the logs carry no heading, so one air
-   mass is a different vector in each throw's axes) gets a value per throw; a property of the disc (the
-   Magnus force, spin-dependent lift) one value for all. A uniform wind is also refitted from each throw's
-   :func:`air_frame_start` (the still-air fit moved to the vertical wind its barometer asks for, along the
-   change of frame its IMU does not see), the lower chi^2 kept. Each refit's extended BIC
+2. Each candidate of the library (:data:`.effects.LIBRARY`, the generic residual aside, and
+   :data:`.effects.SENSOR_LIBRARY`: ``damping``, the wobble's damping derivatives, which a gyro sees)
+   refitted from that solution. An effect seen in each throw's own frame (a wind: the logs carry no
+   heading, so one air mass is a different vector in each throw's axes) gets a value per throw; a property
+   of the disc (the Magnus force, spin-dependent lift, the damping) one value for all. A uniform wind is
+   also refitted from each throw's :func:`air_frame_start` (the still-air fit moved to the vertical wind
+   its barometer asks for, along the change of frame its IMU does not see), and a refit that stays above
+   the noise again by the continuation over the rows; the lowest chi^2 kept. Each refit's extended BIC
    (:func:`.select.ebic` on the whitened chi^2) against the current model's.
 3. The best candidate, if its EBIC is lower by :data:`TIE_MARGIN`, is then judged by leave-one-flight-out
    prediction where there are two or more throws (:func:`leave_one_out`): each throw in turn left out,
@@ -36,9 +38,9 @@ import numpy as np
 
 from frisbee_gym.physics import PARAM_INDEX, Air, Disc, get_model, param_matrix, simulate_batch
 
-from .effects import LIBRARY, Effect
+from .effects import LIBRARY, SENSOR_LIBRARY, Effect
 from .imu import rest_noise
-from .imufit import RELEASE_NAMES, FlightResidual, bounds, guess_start, release_state
+from .imufit import AT_NOISE, RELEASE_NAMES, FlightResidual, bounds, guess_start, release_state
 from .imujoint import SHARED_BOARD, JointSensorFit, fit_sensor_flights
 from .select import TIE_MARGIN, ebic
 from .sensorlog import CHANNELS, SensorFlight, SensorSpec
@@ -89,8 +91,9 @@ class SensorEffect:
 
 
 def candidates() -> dict[str, SensorEffect]:
-    """The library's named effects (the generic residual's sparse selection is the camera loop's)."""
-    return {name: SensorEffect(e) for name, e in LIBRARY.items() if name != "residual"}
+    """The library's named effects (the generic residual's sparse selection is the camera loop's), then those
+    only an onboard log sees (:data:`.effects.SENSOR_LIBRARY`)."""
+    return {name: SensorEffect(e) for name, e in {**LIBRARY, **SENSOR_LIBRARY}.items() if name != "residual"}
 
 
 @dataclass(frozen=True)
@@ -365,12 +368,23 @@ class SensorIdentification:
 def _refit(st: _Settings, flights: Sequence[SensorFlight], m: _Model, e: SensorEffect, current: JointSensorFit
            ) -> JointSensorFit:
     """The candidate ``e`` refitted from ``current``'s solution (its parameters at the declared model's
-    values); a uniform wind also from each throw's :func:`air_frame_start`, the lower chi^2 kept."""
+    values); a uniform wind also from each throw's :func:`air_frame_start`; and, where the best of those
+    stays above the noise (chi^2/dof > :data:`.imufit.AT_NOISE`), by the joint fit's continuation over the
+    rows from the same start, as the declared fit is. The lowest chi^2 is kept.
+
+    The continuation is what an effect on the wobble needs: freed at once over the whole flight, a lighter
+    damping first meets the late rows, where the model's nutation is out of phase with the log's, and stays
+    near the declared value; fitted over the first rows first it follows the wobble out (on the synthetic
+    backhands with 0.2 x Hummel's damping planted: chi^2/dof 3.7e4 directly, 37.6 by the continuation)."""
     m_new = m.with_effect(e)
-    tries = [st.fit(flights, m_new, [current.values(f.name) for f in flights], horizon_rows=())]
+    start = [current.values(f.name) for f in flights]
+    tries = [st.fit(flights, m_new, start, horizon_rows=())]
     if "wind_z" in e.columns and not e.effect.fixed:
         starts = [air_frame_start(st, f, m_new, current.values(f.name)) for f in flights]
         tries.append(st.fit(flights, m_new, starts, horizon_rows=()))
+    best = min(tries, key=lambda r: math.fsum(r.chi2))
+    if math.fsum(best.chi2) > AT_NOISE * best.dof:
+        tries.append(st.fit(flights, m_new, start))
     return min(tries, key=lambda r: math.fsum(r.chi2))
 
 
