@@ -11,8 +11,8 @@ judge each one on throws the fit has not seen.
    heading, so one air mass is a different vector in each throw's axes) gets a value per throw; a property
    of the disc (the Magnus force, spin-dependent lift, the damping) one value for all. A uniform wind is
    also refitted from each throw's :func:`air_frame_start` (the still-air fit moved to the vertical wind
-   its barometer asks for, along the change of frame its IMU does not see), and a refit that stays above
-   the noise again by the continuation over the rows; the lowest chi^2 kept. Each refit's extended BIC
+   its barometer asks for, along the change of frame its IMU does not see), and a refit off its basin
+   (:data:`OFF_BASIN`) again by the continuation over the rows; the lowest chi^2 kept. Each refit's extended BIC
    (:func:`.select.ebic` on the whitened chi^2) against the current model's.
 3. The best candidate, if its EBIC is lower by :data:`TIE_MARGIN`, is then judged by leave-one-flight-out
    prediction where there are two or more throws (:func:`leave_one_out`): each throw in turn left out,
@@ -40,7 +40,7 @@ from frisbee_gym.physics import PARAM_INDEX, Air, Disc, get_model, param_matrix,
 
 from .effects import LIBRARY, SENSOR_LIBRARY, Effect
 from .imu import rest_noise
-from .imufit import AT_NOISE, RELEASE_NAMES, FlightResidual, bounds, guess_start, release_state
+from .imufit import RELEASE_NAMES, FlightResidual, bounds, guess_start, release_state
 from .imujoint import SHARED_BOARD, JointSensorFit, fit_sensor_flights
 from .select import TIE_MARGIN, ebic
 from .sensorlog import CHANNELS, SensorFlight, SensorSpec
@@ -53,6 +53,10 @@ __all__ = ["CHANNELS", "LOFO_MARGIN", "SensorEffect", "SensorIdentification", "a
 LOFO_MARGIN = 0.05
 #: the columns of an ambient vector: seen in each throw's own axes, one value per throw
 _PER_THROW_COLUMNS = frozenset({"wind_x", "wind_y", "wind_z"})
+#: a candidate's refit that ends above this chi^2/dof (ten times the rest noise) is taken to be off its basin
+#: and is run again by the continuation over the rows (:func:`_refit`); refits of a model near the noise
+#: (the synthetic updraft's and control's, 1.2-1.8) are left as they were
+OFF_BASIN = 10.0
 #: :func:`air_frame_start` evaluates each throw's chi^2, a parabola in the vertical wind, at three winds
 #: evenly spread over +-this (m/s), within what the release height's bounds allow
 _WIND_Z_PROBE = 1.0
@@ -368,9 +372,9 @@ class SensorIdentification:
 def _refit(st: _Settings, flights: Sequence[SensorFlight], m: _Model, e: SensorEffect, current: JointSensorFit
            ) -> JointSensorFit:
     """The candidate ``e`` refitted from ``current``'s solution (its parameters at the declared model's
-    values); a uniform wind also from each throw's :func:`air_frame_start`; and, where the best of those
-    stays above the noise (chi^2/dof > :data:`.imufit.AT_NOISE`), by the joint fit's continuation over the
-    rows from the same start, as the declared fit is. The lowest chi^2 is kept.
+    values); a uniform wind also from each throw's :func:`air_frame_start`; and, where the best of those is
+    off its basin (chi^2/dof > :data:`OFF_BASIN`), by the joint fit's continuation over the rows from the
+    same start, as the declared fit is. The lowest chi^2 is kept.
 
     The continuation is what an effect on the wobble needs: freed at once over the whole flight, a lighter
     damping first meets the late rows, where the model's nutation is out of phase with the log's, and stays
@@ -383,7 +387,7 @@ def _refit(st: _Settings, flights: Sequence[SensorFlight], m: _Model, e: SensorE
         starts = [air_frame_start(st, f, m_new, current.values(f.name)) for f in flights]
         tries.append(st.fit(flights, m_new, starts, horizon_rows=()))
     best = min(tries, key=lambda r: math.fsum(r.chi2))
-    if math.fsum(best.chi2) > AT_NOISE * best.dof:
+    if math.fsum(best.chi2) > OFF_BASIN * best.dof:
         tries.append(st.fit(flights, m_new, start))
     return min(tries, key=lambda r: math.fsum(r.chi2))
 
