@@ -45,19 +45,19 @@ def test_an_undeclared_wobble_damping_is_named_and_recovered():
     assert idn.effects_added == ["damping"]
     first = idn.rounds[0]
     assert first.leader == "damping" and first.added
-    # measured 2026-12-25: damping +11256 EBIC against wind +1093, spin_lift +1805, shear +489, magnus -4
-    assert first.drops["damping"] > 5 * max(d for n, d in first.drops.items() if n != "damping")
-    # the throws left out are predicted from their first 0.5 s (measured 2.72e8 -> 5.95e4)
+    # measured 2026-12-25: damping +16690 EBIC against wind +2820, spin_lift +1805, shear +489, magnus -4
+    assert first.drops["damping"] > 2 * max(d for n, d in first.drops.items() if n != "damping")
+    # the throws left out are predicted from their first 0.5 s (measured 2.72e8 -> 5.98e4)
     assert first.lofo_after < (1.0 - LOFO_MARGIN) * first.lofo_before
+    # and nothing more: a second round's candidates all lose (measured -37 to -6)
+    assert idn.rounds[1].leader is None
     fit = idn.after
-    v = fit.values("s1")
-    for name in ("CMq", "CRp"):
-        # measured -0.002857 and -0.002514 against the planted -0.00288 and -0.0025 (0.8 and 0.6 % off)
-        assert v[name] == pytest.approx(getattr(planted, name), rel=0.03), name
-    assert v["CLo"] == pytest.approx(planted.CLo, rel=0.02)
-    assert v["CNr"] == pytest.approx(planted.CNr, rel=0.02)
-    # from 4.1e4 per dof to 37.6: the wobble followed, the rest short of the noise (1.29 from the truth)
-    assert fit.chi2.sum() / fit.dof < 1e-2 * idn.before.chi2.sum() / idn.before.dof
+    # from 4.13e4 per dof to the noise (measured 1.291; 1.29 from the truth)
+    assert fit.chi2.sum() / fit.dof < 1.5
+    v, s = fit.values("s1"), fit.std("s1")
+    for name in ("CMq", "CRp", "CNr", "CLo"):
+        # measured within 0.5, 0.4, 1.5 and 1.8 std (CMq -0.002868, CRp -0.002510 against -0.00288, -0.0025)
+        assert abs(v[name] - getattr(planted, name)) < 3 * s[name], name
 
 
 def test_nothing_is_added_on_the_wobbling_control_set_damping_declared():

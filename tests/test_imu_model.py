@@ -232,3 +232,20 @@ def test_a_tilted_board_sees_the_spin_in_plane():
     expected = -55.0 * (rot_y(ty).T @ rot_x(tx).T @ np.array([0.0, 0.0, 1.0]))  # spin > 0: w along -n_up
     np.testing.assert_allclose(w, np.tile(expected, (len(t), 1)), atol=1e-8)
     assert math.hypot(*expected[:2]) == pytest.approx(55.0 * math.hypot(tx, ty), rel=1e-4)
+
+
+def test_the_sensor_model_measures_the_disc_the_parameter_row_flies():
+    # a fit that frees Id (or Ia, or the mass) changes the parameter row: the flight core flies that disc, and
+    # the accelerometer's omegadot x r and F / m must be that disc's too, not those of the Disc passed beside
+    heavy = Disc(Id=1.32e-3, mass=0.19)
+    P = param_matrix("hummel-long", heavy, Air())
+    y0 = release_states(11.0, -60.0, 8.0, 5.0, 3.0, 1.0)[0]
+    y0[10:13] += 4.0 * np.array([1.0, 0.0, 0.0])  # a wobble, so that omegadot is large
+    kw = dict(timing=LogTiming(sample_period=0.0125), mount=MOUNT, spec=FLATBALL_INS, model="hummel-long",
+              params=P)
+    given = predict_rows(y0, 80, disc=Disc(), **kw)
+    flown = predict_rows(y0, 80, disc=heavy, **kw)
+    np.testing.assert_array_equal(given, flown)
+    # and it matters: the declared disc's own row gives other readings
+    other = predict_rows(y0, 80, disc=Disc(), **{**kw, "params": param_matrix("hummel-long", Disc(), Air())})
+    assert np.nanmax(np.abs(other[:, 0:3] - flown[:, 0:3])) > 1e-3

@@ -48,7 +48,16 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.signal import lfilter
 
-from frisbee_gym.physics import Air, Disc, aero_loads, get_model, param_matrix, release_states, simulate_batch
+from frisbee_gym.physics import (
+    PARAM_INDEX,
+    Air,
+    Disc,
+    aero_loads,
+    get_model,
+    param_matrix,
+    release_states,
+    simulate_batch,
+)
 from frisbee_gym.physics.frames import quat_to_matrix, rot_x, rot_y, rot_z
 
 from .sensorlog import CHANNELS, SensorFlight, SensorLog, SensorSpec
@@ -256,8 +265,9 @@ def predict_rows(initial: np.ndarray, n_rows: int, *, timing: LogTiming, mount: 
         mount: the board's place and turn.
         spec: the sensor's declared facts.
         model: as :func:`~frisbee_gym.physics.simulate_batch`.
-        params: a full parameter-matrix row, as :func:`~frisbee_gym.physics.simulate_batch` takes it.
-        disc: the disc.
+        params: a full parameter-matrix row, as :func:`~frisbee_gym.physics.simulate_batch` takes it; the
+            sensors measure the disc it flies (its mass, Ia, Id and area columns).
+        disc: the disc (the parameter row's when ``params`` is None).
         air: the air.
         p0: the ambient pressure at z = 0, Pa.
         start: the filters' state at the release.
@@ -284,8 +294,12 @@ def predict_rows(initial: np.ndarray, n_rows: int, *, timing: LogTiming, mount: 
     loads = aero_loads(s_imu, params=P, model=m)
     landed = t_imu > res.flight_time_s[0]
     force = np.where(landed[:, None], 0.0, loads["force_world"])  # after the landing: not modelled (held)
-    wdot = angular_acceleration(s_imu, np.where(landed[:, None], 0.0, loads["moment_world"]), disc)
-    f = np.clip(specific_force(s_imu, force, wdot, mount, disc.mass), -spec.accel_range, spec.accel_range)
+    # the disc the flight core flew: the parameter row's mass and inertias (a fit may free them), not ``disc``'s
+    row = P[0]
+    flown = Disc(mass=float(row[PARAM_INDEX["mass"]]), Ia=float(row[PARAM_INDEX["Ia"]]),
+                 Id=float(row[PARAM_INDEX["Id"]]), area=float(row[PARAM_INDEX["area"]]))
+    wdot = angular_acceleration(s_imu, np.where(landed[:, None], 0.0, loads["moment_world"]), flown)
+    f = np.clip(specific_force(s_imu, force, wdot, mount, flown.mass), -spec.accel_range, spec.accel_range)
     w = np.clip(angular_rate(s_imu, mount), -spec.gyro_range, spec.gyro_range)
     f0 = None if start.accel is None else np.asarray(start.accel, dtype=float)
     f = lowpass(f, cutoff_hz=spec.accel_lowpass_hz, rate_hz=spec.imu_rate_hz, start=f0)

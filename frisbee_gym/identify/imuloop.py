@@ -42,7 +42,7 @@ from .effects import LIBRARY, SENSOR_LIBRARY, Effect
 from .imu import rest_noise
 from .imufit import RELEASE_NAMES, FlightResidual, bounds, guess_start, release_state
 from .imujoint import SHARED_BOARD, JointSensorFit, fit_sensor_flights
-from .select import TIE_MARGIN, ebic
+from .select import SETTLE_CHI2, SETTLE_RESTARTS, TIE_MARGIN, ebic
 from .sensorlog import CHANNELS, SensorFlight, SensorSpec
 
 __all__ = ["CHANNELS", "LOFO_MARGIN", "SensorEffect", "SensorIdentification", "air_frame_start", "candidates",
@@ -374,7 +374,7 @@ def _refit(st: _Settings, flights: Sequence[SensorFlight], m: _Model, e: SensorE
     """The candidate ``e`` refitted from ``current``'s solution (its parameters at the declared model's
     values); a uniform wind also from each throw's :func:`air_frame_start`; and, where the best of those is
     off its basin (chi^2/dof > :data:`OFF_BASIN`), by the joint fit's continuation over the rows from the
-    same start, as the declared fit is. The lowest chi^2 is kept.
+    same start, as the declared fit is, and that settled (:func:`_settled`). The lowest chi^2 is kept.
 
     The continuation is what an effect on the wobble needs: freed at once over the whole flight, a lighter
     damping first meets the late rows, where the model's nutation is out of phase with the log's, and stays
@@ -388,8 +388,25 @@ def _refit(st: _Settings, flights: Sequence[SensorFlight], m: _Model, e: SensorE
         tries.append(st.fit(flights, m_new, starts, horizon_rows=()))
     best = min(tries, key=lambda r: math.fsum(r.chi2))
     if math.fsum(best.chi2) > OFF_BASIN * best.dof:
-        tries.append(st.fit(flights, m_new, start))
-    return min(tries, key=lambda r: math.fsum(r.chi2))
+        best = _settled(st, flights, m_new, min((best, st.fit(flights, m_new, start)),
+                                                key=lambda r: math.fsum(r.chi2)))
+    return best
+
+
+def _settled(st: _Settings, flights: Sequence[SensorFlight], m: _Model, fit: JointSensorFit) -> JointSensorFit:
+    """``fit`` restarted from its own solution (the solver's damping and scaling afresh, all rows at once)
+    while a restart gains more than :data:`.select.SETTLE_CHI2`, at most :data:`.select.SETTLE_RESTARTS`
+    times; the lowest chi^2 kept. A continuation stops where its last stage's solver stops, not at a minimum:
+    on the synthetic backhands with the damping planted, at chi^2/dof 37.6, where one restart reaches 1.305
+    and the next 1.291 (the truth: 1.29)."""
+    for _ in range(SETTLE_RESTARTS):
+        again = st.fit(flights, m, [fit.values(f.name) for f in flights], horizon_rows=())
+        gain = math.fsum(fit.chi2) - math.fsum(again.chi2)
+        if gain > 0:
+            fit = again
+        if gain < SETTLE_CHI2:
+            break
+    return fit
 
 
 def identify_sensor_logs(flights: Sequence[SensorFlight], *, spec: SensorSpec, starts: Sequence[Mapping[str, float]],
