@@ -62,6 +62,13 @@ def test_cli_bad_option_exits_2(tmp_path):
     assert main([str(p), "--effects", "telepathy", "--quiet"]) == 2
 
 
+def test_cli_refuses_a_sensor_only_effect_on_tracks(tmp_path, capsys):
+    # the wobble's damping is seen by an onboard gyro, not by a track of the centre of mass
+    p = _write(tmp_path, GOOD)
+    assert main([str(p), "--effects", "damping", "--quiet"]) == 2
+    assert "'damping' is seen by sensor logs only" in capsys.readouterr().err
+
+
 def test_marker_tracks_give_the_centre_of_mass_exactly(tmp_path):
     """Three markers on a circle, 120 deg apart, counter-clockwise from above, plane h above the COM:
     the COM and the normal follow from geometry alone, for any tilt."""

@@ -60,7 +60,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from frisbee_gym.physics import EXTRA_NAMES, PARAM_INDEX
+from frisbee_gym.physics import EXTRA_NAMES, PARAM_INDEX, get_model
 
 
 @dataclass(frozen=True)
@@ -150,12 +150,12 @@ LIBRARY: dict[str, Effect] = {e.name: e for e in (WIND, SHEAR, MAGNUS, SPIN_LIFT
 EFFECT_NAMES: tuple[str, ...] = (*LIBRARY, "residual")
 
 #: Hummel's long-flight damping derivatives (App. A, Table 3-2), the typical size of ``damping``'s parameters
-_LONG_CMQ, _LONG_CRP = -1.44e-2, -1.25e-2
+_LONG = get_model("hummel-long")
 DAMPING = Effect(
     name="damping",
     params=("CMq", "CRp"),
     columns=("CMq", "CRp"),
-    typical=(abs(_LONG_CMQ), abs(_LONG_CRP)),
+    typical=(abs(_LONG.CMq), abs(_LONG.CRp)),
     units=("s/rad", "s/rad"),
     equation="the pitch and roll damping derivatives freed from the declared model's: M = q A d (CRp w_roll, "
     "CMq w_lat), the moments that damp a wobble (its nutation decays at q A d (|CMq| + |CRp|) / (2 Id))",

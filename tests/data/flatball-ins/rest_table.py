@@ -11,9 +11,12 @@ import math
 from pathlib import Path
 
 import numpy as np
+from first_fit import GUESS
 
-from frisbee_gym.identify.imu import rest_noise
+from frisbee_gym.identify.imu import release_state, rest_noise
 from frisbee_gym.identify.sensorlog import FLATBALL_INS, G0, STILL_DPS, convert_flatball_ins
+from frisbee_gym.physics import Air, Disc, get_model, simulate
+from frisbee_gym.physics.frames import quat_to_matrix
 
 HERE = Path(__file__).parent
 NAMES = ("2025-08-31-001-rb", "2025-08-31-003-rf", "2025-08-31-005-rh")
@@ -99,9 +102,10 @@ def glance(periods) -> None:
 #: row blocks after the release for the nutation table; its decay is fitted over BLOCKS[1][0] .. BLOCKS[3][1]
 BLOCKS = ((0, 10), (10, 40), (40, 100), (100, 160))
 #: the thesis's Ultrastar (kg m^2) and the air of first_fit.py (kg/m^3)
-IA, ID, RHO = 2.352e-3, 1.219e-3, 1.105
+IA, ID, RHO = Disc().Ia, Disc().Id, 1.105
 #: Hummel's damping derivatives (App. A, Table 3-2), mean of |CMq| and |CRp|: long flight f2302, short flights
-HUMMEL_DAMPING = {"long": 0.5 * (1.44e-2 + 1.25e-2), "short": 0.5 * (0.005 + 0.0055)}
+HUMMEL_DAMPING = {k: 0.5 * (abs(get_model(f"hummel-{k}").CMq) + abs(get_model(f"hummel-{k}").CRp))
+                  for k in ("long", "short")}
 
 
 def wobble_course(rates: np.ndarray) -> tuple[list[float], float, float]:
@@ -123,12 +127,6 @@ def model_rates(damping_scale: float, dt: float = 0.0125) -> np.ndarray:
     """Body rates of Hummel's long-flight model at first_fit.py's guess of 001-rb (11.4 m/s, -57 rad/s), with
     a release wobble of 3 rad/s and CMq, CRp scaled, on rows ``dt`` apart, in the axes of a board mounted
     upside down: the model read as the logs are."""
-    from first_fit import GUESS
-
-    from frisbee_gym.identify.imufit import release_state
-    from frisbee_gym.physics import Air, get_model, simulate
-    from frisbee_gym.physics.frames import quat_to_matrix
-
     m = get_model("hummel-long")
     m = m.replace(CMq=m.CMq * damping_scale, CRp=m.CRp * damping_scale)
     g = GUESS
@@ -156,10 +154,8 @@ def nutation(periods) -> None:
         rate = [per_row / dt for dt in dts]
         print(f"| {name[11:]} | " + " | ".join(f"{s:.0f}" for s in sizes)
               + f" | {min(rate):.2f}-{max(rate):.2f} | {turn / max(dts):+.2f} to {turn / min(dts):+.2f} | - |")
-    from first_fit import GUESS
-
-    area, d = 0.0590, 0.274  # the thesis's Ultrastar
-    qad = 0.5 * RHO * GUESS["speed"] ** 2 * area * d
+    disc = Disc()  # the thesis's Ultrastar, as first_fit.py fits it
+    qad = 0.5 * RHO * GUESS["speed"] ** 2 * disc.area * disc.diameter
     for scale in (1.0, 0.2, 0.1):
         sizes, per_row, turn = wobble_course(model_rates(scale))
         c = scale * HUMMEL_DAMPING["long"]
