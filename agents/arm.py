@@ -254,7 +254,7 @@ def main() -> None:
 
         print()
         print_comparison(maximal_throw(generations=args.oracle_generations,
-                                       env_kwargs={"arm_model": args.arm_model}))
+                                       env_kwargs={"arm_model": args.arm_model}, show_progress=True))
 
 
 if __name__ == "__main__":

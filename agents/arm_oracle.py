@@ -119,9 +119,10 @@ def run_programs(venv: ArmThrowVectorEnv, programs: list[ThrowProgram]) -> tuple
 
 
 def cmaes(f, x0: np.ndarray, sigma0: float, *, popsize: int, generations: int, seed: int = 0,
-          bounds: float = 1.5) -> tuple[np.ndarray, float, list[float]]:
+          bounds: float = 1.5, show_progress: bool = False) -> tuple[np.ndarray, float, list[float]]:
     """Maximise ``f`` (a batch of points (lambda, dim) -> scores) with CMA-ES from ``x0``; returns the best
-    point seen, its score and the best score per generation. Points are clipped to +-``bounds``."""
+    point seen, its score and the best score per generation. Points are clipped to +-``bounds``;
+    ``show_progress``: a tqdm bar over the generations, with the best score so far."""
     rng = np.random.default_rng(seed)
     n = x0.size
     lam = popsize
@@ -141,6 +142,11 @@ def cmaes(f, x0: np.ndarray, sigma0: float, *, popsize: int, generations: int, s
     ps = np.zeros(n)
     B, D = np.eye(n), np.ones(n)
     best_x, best_f, history = mean.copy(), -math.inf, []
+    bar = None
+    if show_progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=generations, desc="maximal throw (CMA-ES)", unit="gen", leave=False)
     for g in range(generations):
         z = rng.standard_normal((lam, n))
         y = z @ (B * D).T
@@ -153,6 +159,9 @@ def cmaes(f, x0: np.ndarray, sigma0: float, *, popsize: int, generations: int, s
         if fx[order[0]] > best_f:
             best_f, best_x = float(fx[order[0]]), x[order[0]].copy()
         history.append(float(fx[order[0]]))
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix(best=f"{best_f:.2f}", refresh=False)
         ysel = y[order[:mu]]
         yw = w @ ysel
         mean = mean + sigma * yw
@@ -166,6 +175,8 @@ def cmaes(f, x0: np.ndarray, sigma0: float, *, popsize: int, generations: int, s
         C = np.triu(C) + np.triu(C, 1).T
         D2, B = np.linalg.eigh(C)
         D = np.sqrt(np.maximum(D2, 1e-20))
+    if bar is not None:
+        bar.close()
     return best_x, best_f, history
 
 
@@ -192,8 +203,10 @@ def replay(program: ThrowProgram, env_kwargs: dict[str, Any] | None = None) -> d
 
 
 def maximal_throw(*, generations: int = GENERATIONS, popsize: int = 32, knots: int = 10, sigma0: float = 0.05,
-                  seed: int = 0, env_kwargs: dict[str, Any] | None = None) -> dict[str, Any]:
-    """Run the search; returns the best program, its score, history, release info and joint powers."""
+                  seed: int = 0, env_kwargs: dict[str, Any] | None = None, show_progress: bool = False
+                  ) -> dict[str, Any]:
+    """Run the search; returns the best program, its score, history, release info and joint powers
+    (``show_progress``: a bar over the generations)."""
     t0 = time.perf_counter()
     kw = {**ORACLE_ENV, **(env_kwargs or {})}
     base = handcrafted_program(env_kwargs)
@@ -205,7 +218,8 @@ def maximal_throw(*, generations: int = GENERATIONS, popsize: int = 32, knots: i
         evaluations[0] += len(X)
         return run_programs(venv, [space.decode(x) for x in X])[0]
 
-    x, fx, hist = cmaes(f, np.zeros(space.dim), sigma0, popsize=popsize, generations=generations, seed=seed)
+    x, fx, hist = cmaes(f, np.zeros(space.dim), sigma0, popsize=popsize, generations=generations, seed=seed,
+                        show_progress=show_progress)
     best = space.decode(x)
     rep = replay(best, env_kwargs)
     hc = replay(base, env_kwargs)
@@ -222,7 +236,7 @@ def main() -> None:
     ap.add_argument("--popsize", type=int, default=32)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
-    res = maximal_throw(generations=args.generations, popsize=args.popsize, seed=args.seed)
+    res = maximal_throw(generations=args.generations, popsize=args.popsize, seed=args.seed, show_progress=True)
     print_comparison(res)
 
 

@@ -87,7 +87,7 @@ def main() -> None:
     results: dict[str, Any] = {"env_kwargs": kw}
     generations = GENERATIONS if args.oracle_generations is None else args.oracle_generations
     if generations:
-        orc = maximal_throw(generations=generations)
+        orc = maximal_throw(generations=generations, show_progress=True)
         results["maximal"] = {"distance_m": float(orc["oracle"]["info"]["range_m"]), "seconds": orc["seconds"]}
         print(f"maximal throw: {results['maximal']['distance_m']:.2f} m ({orc['seconds']:.0f} s)", flush=True)
     hand = evaluate_policy(ArmHandcrafted, args.eval_episodes, kw)
