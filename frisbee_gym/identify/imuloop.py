@@ -384,13 +384,17 @@ def _refit(st: _Settings, flights: Sequence[SensorFlight], m: _Model, e: SensorE
     start = [current.values(f.name) for f in flights]
     tries = [st.fit(flights, m_new, start, horizon_rows=())]
     if "wind_z" in e.columns and not e.effect.fixed:
-        starts = [air_frame_start(st, f, m_new, current.values(f.name)) for f in flights]
+        starts = [air_frame_start(st, f, m_new, v) for f, v in zip(flights, start, strict=True)]
         tries.append(st.fit(flights, m_new, starts, horizon_rows=()))
-    best = min(tries, key=lambda r: math.fsum(r.chi2))
-    if math.fsum(best.chi2) > OFF_BASIN * best.dof:
-        best = _settled(st, flights, m_new, min((best, st.fit(flights, m_new, start)),
-                                                key=lambda r: math.fsum(r.chi2)))
+    best = min(tries, key=_chi2)
+    if _chi2(best) > OFF_BASIN * best.dof:
+        best = _settled(st, flights, m_new, min((best, st.fit(flights, m_new, start)), key=_chi2))
     return best
+
+
+def _chi2(fit: JointSensorFit) -> float:
+    """A joint fit's chi^2, summed exactly (so that the throws' order does not decide a comparison)."""
+    return math.fsum(fit.chi2)
 
 
 def _settled(st: _Settings, flights: Sequence[SensorFlight], m: _Model, fit: JointSensorFit) -> JointSensorFit:
@@ -401,7 +405,7 @@ def _settled(st: _Settings, flights: Sequence[SensorFlight], m: _Model, fit: Joi
     and the next 1.291 (the truth: 1.29)."""
     for _ in range(SETTLE_RESTARTS):
         again = st.fit(flights, m, [fit.values(f.name) for f in flights], horizon_rows=())
-        gain = math.fsum(fit.chi2) - math.fsum(again.chi2)
+        gain = _chi2(fit) - _chi2(again)
         if gain > 0:
             fit = again
         if gain < SETTLE_CHI2:

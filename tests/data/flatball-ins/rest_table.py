@@ -68,6 +68,20 @@ def main() -> None:
         print(f"| {name} | {per:.3f} | {lo:.2f}-{hi:.2f} | {dec:.2f}, {n} | {rows} |")
 
 
+#: row blocks after the release for the nutation table; its decay is fitted over BLOCKS[1][0] .. BLOCKS[3][1]
+BLOCKS = ((0, 10), (10, 40), (40, 100), (100, 160))
+#: the thesis's Ultrastar (kg m^2) and the air of first_fit.py (kg/m^3)
+IA, ID, RHO = Disc().Ia, Disc().Id, 1.105
+
+
+def without_tilt_dc(rates: np.ndarray, ref: slice = slice(None)) -> np.ndarray:
+    """The in-plane rate ``gx + i gy`` of rows of board rates (n, 3), rad/s, with the tilt's DC removed: the
+    tilt puts a fixed fraction of the spin on gx and gy, their mean ratio to gz over the rows ``ref``."""
+    gz = rates[:, 2]
+    k = np.nanmean(rates[ref, 0:2] / gz[ref, None], axis=0)
+    return (rates[:, 0] - k[0] * gz) + 1j * (rates[:, 1] - k[1] * gz)
+
+
 def glance(periods) -> None:
     """The flight rows (from 40 after the release to 5 before the impact; the spin decay from 5 after),
     with no fit: the spin's decay (a log-linear fit of |gz|) and the CNr it means under the code form
@@ -75,7 +89,6 @@ def glance(periods) -> None:
     of |a_xy| / gz^2); the normal specific force; the gyro's in-plane DC and the tilt it means; the wobble
     (the median |g_xy| with that DC removed) and its turn per row in the board's axes over the spin's
     (``Ia/Id - 1`` for a free symmetric top; with the DC left in, the turn read 0.53-0.75 until 2026-12-25)."""
-    ia = 2.352e-3
     print("| log | spin decay | CNr (1e-5) | r (mm) | az (g) | gyro DC gx, gy (deg/s), tilt (deg) | wobble (deg/s), "
           "turn / spin |")
     print("|---|---|---|---|---|---|---|")
@@ -86,12 +99,11 @@ def glance(periods) -> None:
         k = np.arange(f.release_row + 5, b)
         slope = np.polyfit(k, np.log(np.abs(f.data[k, 5])), 1)[0]  # per row
         decay = 1 - math.exp(slope * (b - f.release_row - 5))
-        cnr = [slope / (dt * 1e-3) * ia * 1e5 for dt in (hi, dec, lo)]
+        cnr = [slope / (dt * 1e-3) * IA * 1e5 for dt in (hi, dec, lo)]
         r = np.median(np.hypot(d[:, 0], d[:, 1]) / d[:, 5] ** 2)
         dc = d[:, 3:5].mean(axis=0)
         tilt = math.degrees(math.atan2(math.hypot(*dc), abs(d[:, 5].mean())))
-        k_dc = np.mean(d[:, 3:5] / d[:, 5:6], axis=0)  # the tilt's DC, which scales with the spin
-        c = (d[:, 3] - k_dc[0] * d[:, 5]) + 1j * (d[:, 4] - k_dc[1] * d[:, 5])
+        c = without_tilt_dc(d[:, 3:6])
         turn = np.angle(c[1:] / c[:-1]) / (0.5 * (d[1:, 5] + d[:-1, 5]))  # = (turn / spin) x dt
         ratio = [np.median(turn) / (dt * 1e-3) for dt in (dec, hi, lo)]
         print(f"| {name[11:]} | {100 * decay:.1f} % | {min(cnr):.2f} to {max(cnr):.2f} | {1e3 * r:.2f} | "
@@ -99,10 +111,6 @@ def glance(periods) -> None:
               f"{math.degrees(np.median(np.abs(c))):.0f}, {min(ratio):.2f}-{max(ratio):.2f} |")
 
 
-#: row blocks after the release for the nutation table; its decay is fitted over BLOCKS[1][0] .. BLOCKS[3][1]
-BLOCKS = ((0, 10), (10, 40), (40, 100), (100, 160))
-#: the thesis's Ultrastar (kg m^2) and the air of first_fit.py (kg/m^3)
-IA, ID, RHO = Disc().Ia, Disc().Id, 1.105
 #: Hummel's damping derivatives (App. A, Table 3-2), mean of |CMq| and |CRp|: long flight f2302, short flights
 HUMMEL_DAMPING = {k: 0.5 * (abs(get_model(f"hummel-{k}").CMq) + abs(get_model(f"hummel-{k}").CRp))
                   for k in ("long", "short")}
@@ -114,8 +122,7 @@ def wobble_course(rates: np.ndarray) -> tuple[list[float], float, float]:
     :data:`BLOCKS` (deg/s), its decay per row (a log-linear fit over rows 10-160) and its median turn per
     row over the spin's turn per row times the row period, ``(turn / spin) x dt`` (s)."""
     gz = rates[:, 2]
-    k = np.nanmean(rates[40:, 0:2] / gz[40:, None], axis=0)
-    c = (rates[:, 0] - k[0] * gz) + 1j * (rates[:, 1] - k[1] * gz)
+    c = without_tilt_dc(rates, slice(40, None))
     sizes = [math.degrees(np.nanmedian(np.abs(c[a:b]))) for a, b in BLOCKS]
     rows = np.arange(BLOCKS[1][0], BLOCKS[3][1])
     decay = -np.polyfit(rows, np.log(np.abs(c[rows])), 1)[0]
